@@ -1,0 +1,65 @@
+"""The ball's mechanics beyond MuJoCo's contacts: rolling resistance and the shot.
+
+MuJoCo's rolling friction makes a sphere hop (PHYSICS-NOTES), so the ball is a condim-3 sphere and
+rolling resistance is a force applied at its centre on every physics step, opposite its horizontal
+velocity. For a ball that rolls without slipping a centre force F gives the deceleration
+a = F / (m (1 + I / (m r^2))), so F = m (1 + I / (m r^2)) a, with m, I and r read from the model
+(1.4 m a for the solid sphere MuJoCo makes). The force fades linearly to zero below a small speed
+so that a resting ball stays at rest instead of being pushed back and forth.
+"""
+
+import math
+
+import mujoco
+import numpy as np
+
+from pursuit_mj import scenario
+
+FADE_SPEED_MPS = 0.05
+
+
+class RollingResistance:
+    """A Coulomb-like resistance that slows a free, rolling ball at `deceleration_mps2`."""
+
+    def __init__(self, model, deceleration_mps2=scenario.BALL_DECELERATION_MPS2,
+                 fade_speed_mps=FADE_SPEED_MPS, body="ball"):
+        if not (math.isfinite(deceleration_mps2) and deceleration_mps2 >= 0.0):
+            raise ValueError(f"deceleration_mps2 must be finite and >= 0, got {deceleration_mps2!r}")
+        if not (math.isfinite(fade_speed_mps) and fade_speed_mps > 0.0):
+            raise ValueError(f"fade_speed_mps must be finite and > 0, got {fade_speed_mps!r}")
+        body_id = model.body(body).id
+        mass = float(model.body_mass[body_id])
+        radius = float(model.geom(body).size[0])
+        inertia = float(model.body_inertia[body_id][0])
+        self.deceleration_mps2 = float(deceleration_mps2)
+        self.fade_speed_mps = float(fade_speed_mps)
+        self.force_n = mass * (1.0 + inertia / (mass * radius * radius)) * self.deceleration_mps2
+        self.body_id = body_id
+        self.dof = int(model.jnt_dofadr[model.body_jntadr[body_id]])
+
+    def apply(self, data):
+        """Sets the ball's applied force (world frame, N) for the next physics step."""
+        vx = data.qvel[self.dof]
+        vy = data.qvel[self.dof + 1]
+        speed = math.hypot(vx, vy)
+        force = data.xfrc_applied[self.body_id]
+        if speed == 0.0:
+            force[0] = force[1] = 0.0
+            return
+        scale = self.force_n * min(1.0, speed / self.fade_speed_mps) / speed
+        force[0] = -scale * vx
+        force[1] = -scale * vy
+
+    def clear(self, data):
+        data.xfrc_applied[self.body_id, :] = 0.0
+
+
+def rolling_spin(model, velocity_xyz, ball_quat, body="ball"):
+    """The ball's angular velocity, in its own frame (how a free joint stores it), that makes it
+    roll without slipping at linear velocity `velocity_xyz` m/s: omega = R^T (z x v) / r."""
+    radius = float(model.geom(body).size[0])
+    vx, vy = velocity_xyz[0], velocity_xyz[1]
+    omega_world = np.array([-vy, vx, 0.0]) / radius
+    rotation = np.empty(9)
+    mujoco.mju_quat2Mat(rotation, np.asarray(ball_quat, dtype=float))
+    return rotation.reshape(3, 3).T @ omega_world

@@ -1,0 +1,61 @@
+"""The true state of a game as an evader sees it, and the command an evader gives back.
+
+Any object with `reset(random_state)` and `__call__(state: GameState) -> EvaderCommand` can play E.
+"""
+
+import math
+import numbers
+import typing
+
+
+class RobotState(typing.NamedTuple):
+    """A robot's pose and body velocity: x, y in m; theta in rad; v in m/s; omega in rad/s."""
+
+    x: float
+    y: float
+    theta: float
+    v: float
+    omega: float
+
+
+class BallState(typing.NamedTuple):
+    """The ball's centre (x, y) in m and its velocity (vx, vy) in m/s."""
+
+    x: float
+    y: float
+    vx: float
+    vy: float
+
+
+class GameState(typing.NamedTuple):
+    """The true state at game time `time` (s). Read-only: a NamedTuple of NamedTuples."""
+
+    time: float
+    pursuer: RobotState
+    evader: RobotState
+    ball: BallState
+    evader_has_ball: bool
+
+
+class EvaderCommand(typing.NamedTuple):
+    """E's command for the next control cycle: forward speed v (m/s), yaw rate omega (rad/s) and
+    whether to shoot. The task clips v and omega to E's limits."""
+
+    v: float
+    omega: float
+    shoot: bool = False
+
+
+def check_command(command):
+    """Returns `command` if it is an EvaderCommand with finite numbers, else raises TypeError or
+    ValueError saying what is wrong."""
+    if not isinstance(command, EvaderCommand):
+        raise TypeError(f"the evader must return an EvaderCommand, got {type(command).__name__}: "
+                        f"{command!r}")
+    for field in ("v", "omega"):
+        value = getattr(command, field)
+        if (isinstance(value, bool) or not isinstance(value, numbers.Real)
+                or not math.isfinite(value)):
+            raise ValueError(f"the evader's EvaderCommand.{field} must be a finite number, "
+                             f"got {value!r}")
+    return command

@@ -1,0 +1,236 @@
+"""The intercept scene's physics: dm_control's `mujoco.Physics` with named read-outs of the game's
+state, the wheel commands, the ball's rolling resistance, the dribble and the shot.
+
+Physics answers questions about the state and carries out mechanical operations; the task owns
+the game (who wins, when it ends, what E decides). Units: m, s, rad, rad/s for wheels.
+"""
+
+import math
+
+import mujoco
+import numpy as np
+from dm_control import mujoco as dm_mujoco
+
+from pursuit_mj import ball, robot, scenario, scene
+
+
+class Physics(dm_mujoco.Physics):
+    """Physics of `models/scene.xml`, built with `Physics.load()`."""
+
+    ball_deceleration_mps2 = scenario.BALL_DECELERATION_MPS2
+
+    @classmethod
+    def load(cls, path=scene.SCENE_XML, ball_deceleration_mps2=scenario.BALL_DECELERATION_MPS2):
+        """The scene at `path`, compiled; raises scene.ModelError naming a missing or bad file."""
+        model = scene.load_model(path)
+        physics = cls.from_model(dm_mujoco.wrapper.MjModel(model))
+        physics.set_ball_deceleration(ball_deceleration_mps2)
+        return physics
+
+    def _reload_from_data(self, data):
+        super()._reload_from_data(data)
+        model = self.model.ptr
+        self._geometry = {name: robot.RobotGeometry.from_model(model, name)
+                          for name in scene.ROBOT_NAMES}
+        self._robots = {name: _RobotIndex(model, name) for name in scene.ROBOT_NAMES}
+        self._ball_body = model.body("ball").id
+        self._ball_qpos = int(model.jnt_qposadr[model.joint("ball_root").id])
+        self._ball_dof = int(model.jnt_dofadr[model.joint("ball_root").id])
+        self._ball_geom = model.geom("ball").id
+        self._ball_radius_m = float(model.geom("ball").size[0])
+        self._dribble_eq = model.equality("dribble").id
+        self._dribbler_site = model.site("evader_dribbler").id
+        self._resistance = ball.RollingResistance(model, self.ball_deceleration_mps2)
+
+    def set_ball_deceleration(self, deceleration_mps2):
+        """Sets the free ball's rolling deceleration in m/s^2 (the paper's 2 by default)."""
+        self.ball_deceleration_mps2 = float(deceleration_mps2)
+        self._resistance = ball.RollingResistance(self.model.ptr, self.ball_deceleration_mps2)
+
+    # Stepping -------------------------------------------------------------------------------
+
+    def step(self, nstep=1):
+        """Advances `nstep` physics steps; a free ball gets its rolling resistance every step."""
+        model, data = self.model.ptr, self.data.ptr
+        with self.check_invalid_state():
+            if self.dribbling:
+                self._resistance.clear(data)
+                mujoco.mj_step(model, data, nstep)
+                return
+            for _ in range(nstep):
+                self._resistance.apply(data)
+                mujoco.mj_step(model, data)
+
+    # Read-outs ------------------------------------------------------------------------------
+
+    def pose(self, name):
+        """(x m, y m, theta rad) of robot `name` ('pursuer' or 'evader'); theta is the yaw.
+        Read from the free joint's qpos, so it is current right after a step."""
+        q = self._robot(name).qpos
+        x, y, _, w, qx, qy, qz = self.data.qpos[q:q + 7]
+        theta = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        return float(x), float(y), theta
+
+    def body_velocity(self, name):
+        """(v m/s, omega rad/s) of robot `name`: speed along its heading and yaw rate, from the
+        free joint's velocity (linear in the world frame, angular in the body frame)."""
+        index = self._robot(name)
+        _, _, theta = self.pose(name)
+        vx, vy, _, _, _, wz = self.data.qvel[index.dof:index.dof + 6]
+        return float(vx * math.cos(theta) + vy * math.sin(theta)), float(wz)
+
+    def ball_state(self):
+        """(x m, y m, vx m/s, vy m/s) of the ball's centre."""
+        q, d = self._ball_qpos, self._ball_dof
+        qpos, qvel = self.data.qpos, self.data.qvel
+        return float(qpos[q]), float(qpos[q + 1]), float(qvel[d]), float(qvel[d + 1])
+
+    def ball_height(self):
+        """Height of the ball's centre above the floor, m."""
+        return float(self.data.qpos[self._ball_qpos + 2])
+
+    @property
+    def ball_radius_m(self):
+        return self._ball_radius_m
+
+    def geometry(self, name):
+        """The `robot.RobotGeometry` of robot `name`, read from this model."""
+        self._robot(name)
+        return self._geometry[name]
+
+    def tilt(self, name):
+        """Angle in rad between robot `name`'s up axis and the world's vertical."""
+        q = self._robot(name).qpos
+        _, qx, qy, _ = self.data.qpos[q + 3:q + 7]
+        zz = 1.0 - 2.0 * (qx * qx + qy * qy)
+        return math.acos(max(-1.0, min(1.0, zz)))
+
+    def touching_ball(self, name):
+        """True if any geom of robot `name` is in contact with the ball."""
+        data = self.data.ptr
+        if data.ncon == 0:
+            return False
+        pairs = data.contact.geom[:data.ncon]
+        robot_geoms = self._robot(name).geoms
+        ball_rows = (pairs == self._ball_geom).any(axis=1)
+        return bool(np.isin(pairs[ball_rows], robot_geoms).any())
+
+    # Wheels ---------------------------------------------------------------------------------
+
+    def wheel_speeds(self, v, omega, robot="pursuer"):
+        """(left, right) wheel angular velocities in rad/s that drive robot `robot` at forward
+        speed v m/s and yaw rate omega rad/s. Raises ValueError if (v, omega) is not finite or
+        needs a wheel speed beyond the actuators' ctrlrange."""
+        geometry = self.geometry(robot)
+        if not (math.isfinite(v) and math.isfinite(omega)):
+            raise ValueError(f"(v, omega) must be finite, got ({v!r}, {omega!r})")
+        left, right = geometry.wheel_speeds(v, omega)
+        limit = geometry.max_wheel_speed_rad_s
+        if max(abs(left), abs(right)) > limit:
+            raise ValueError(
+                f"(v, omega) = ({v}, {omega}) needs wheel speeds ({float(left):.3f}, "
+                f"{float(right):.3f}) rad/s, beyond robot {robot!r}'s wheel limit of "
+                f"{limit} rad/s (|v| + |omega| * track / 2 <= {limit * geometry.wheel_radius_m:.3f}"
+                f" m/s with track {geometry.track_m} m)")
+        return float(left), float(right)
+
+    def set_wheel_speeds(self, name, wheels):
+        """Commands robot `name`'s wheels: `wheels` = (left, right) rad/s. A finite command beyond
+        the actuators' ctrlrange is clipped to it, as MuJoCo clips controls; a command of the wrong
+        shape, or with NaN or infinity, raises ValueError naming the value."""
+        wheels = np.asarray(wheels, dtype=float)
+        if wheels.shape != (2,):
+            raise ValueError(f"wheel command for {name!r} must have shape (2,) (left, right rad/s),"
+                             f" got shape {wheels.shape}: {wheels!r}")
+        if not np.all(np.isfinite(wheels)):
+            raise ValueError(f"wheel command for {name!r} must be finite, got {wheels!r}")
+        index = self._robot(name)
+        low, high = index.ctrl_low, index.ctrl_high
+        self.data.ctrl[index.actuators] = np.clip(wheels, low, high)
+
+    # Placing --------------------------------------------------------------------------------
+
+    def set_pose(self, name, x, y, theta):
+        """Places robot `name` at rest at (x m, y m) with heading theta rad, wheels on the floor."""
+        index = self._robot(name)
+        qpos, qvel = self.data.qpos, self.data.qvel
+        qpos[index.qpos:index.qpos + 7] = (x, y, 0.0, math.cos(theta / 2), 0.0, 0.0,
+                                           math.sin(theta / 2))
+        qvel[index.dof:index.dof + 6] = 0.0
+        qvel[index.wheel_dofs] = 0.0
+
+    def set_ball(self, x, y, vx=0.0, vy=0.0):
+        """Places the ball on the floor at (x, y) m, rolling without slip at (vx, vy) m/s."""
+        q, d = self._ball_qpos, self._ball_dof
+        qpos, qvel = self.data.qpos, self.data.qvel
+        qpos[q:q + 3] = (x, y, self._ball_radius_m)
+        qpos[q + 3:q + 7] = (1.0, 0.0, 0.0, 0.0)
+        qvel[d:d + 3] = (vx, vy, 0.0)
+        qvel[d + 3:d + 6] = ball.rolling_spin(self.model.ptr, (vx, vy, 0.0), qpos[q + 3:q + 7])
+
+    # Dribble and shot -----------------------------------------------------------------------
+
+    @property
+    def dribbling(self):
+        """True while E's dribbler holds the ball."""
+        return bool(self.data.eq_active[self._dribble_eq])
+
+    def dribble_point(self):
+        """(x, y) in m of E's dribbler, where a held ball's centre sits (from E's current pose)."""
+        x, y, theta = self.pose("evader")
+        offset = self._geometry["evader"].dribbler_offset_m
+        return x + offset * math.cos(theta), y + offset * math.sin(theta)
+
+    def start_dribble(self):
+        """Puts the ball at E's dribbler, moving with E, and holds it there."""
+        mujoco.mj_forward(self.model.ptr, self.data.ptr)
+        point = self.data.site_xpos[self._dribbler_site]
+        site_vel = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model.ptr, self.data.ptr, mujoco.mjtObj.mjOBJ_SITE,
+                                 self._dribbler_site, site_vel, 0)
+        self.set_ball(point[0], point[1], site_vel[3], site_vel[4])
+        self.data.eq_active[self._dribble_eq] = 1
+        mujoco.mj_forward(self.model.ptr, self.data.ptr)
+
+    def release(self):
+        """E's dribbler lets the ball go, as it is."""
+        self.data.eq_active[self._dribble_eq] = 0
+
+    def shoot(self, speed_mps=scenario.SHOT_SPEED_MPS):
+        """E's shot: releases the ball, which leaves at `speed_mps` along E's heading, rolling."""
+        _, _, theta = self.pose("evader")
+        self.release()
+        x, y, _, _ = self.ball_state()
+        self.set_ball(x, y, speed_mps * math.cos(theta), speed_mps * math.sin(theta))
+        mujoco.mj_forward(self.model.ptr, self.data.ptr)
+
+    # ----------------------------------------------------------------------------------------
+
+    def _robot(self, name):
+        try:
+            return self._robots[name]
+        except KeyError:
+            raise ValueError(f"robot must be one of {scene.ROBOT_NAMES}, got {name!r}") from None
+
+
+class _RobotIndex:
+    """Addresses of one robot's elements in the compiled model."""
+
+    def __init__(self, model, name):
+        self.body = model.body(name).id
+        root = model.joint(f"{name}_root")
+        self.qpos = int(model.jnt_qposadr[root.id])
+        self.dof = int(model.jnt_dofadr[root.id])
+        wheels = [model.joint(f"{name}_{side}_wheel").id for side in ("left", "right")]
+        self.wheel_dofs = [int(model.jnt_dofadr[j]) for j in wheels]
+        self.actuators = [model.actuator(f"{name}_{side}_wheel").id for side in ("left", "right")]
+        ranges = model.actuator_ctrlrange[self.actuators]
+        self.ctrl_low, self.ctrl_high = ranges[:, 0].copy(), ranges[:, 1].copy()
+        subtree = [b for b in range(model.nbody) if _root_below_world(model, b) == self.body]
+        self.geoms = np.flatnonzero(np.isin(model.geom_bodyid, subtree))
+
+
+def _root_below_world(model, body):
+    while model.body_parentid[body] != 0:
+        body = model.body_parentid[body]
+    return body

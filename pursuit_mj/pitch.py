@@ -1,0 +1,55 @@
+"""The field and E's goal as geometry: inside or out, goal or not, the capture zone, the shooting
+line. Functions take numpy arrays and broadcast, so the pursuer's predictor can use them on whole
+batches of predicted states. Metres and radians throughout."""
+
+import numpy as np
+
+from pursuit_mj import scenario
+
+
+def in_field(x, y):
+    """True where the point (x, y) lies on the field or its lines."""
+    return ((x >= 0.0) & (x <= scenario.FIELD_LENGTH_M)
+            & (y >= 0.0) & (y <= scenario.FIELD_WIDTH_M))
+
+
+def in_goal_mouth(y):
+    """True where y lies between E's goal posts."""
+    low, high = scenario.GOAL_MOUTH_Y_M
+    return (y >= low) & (y <= high)
+
+
+def ray_hits_mouth(x, y, theta):
+    """True where the ray from (x, y) along heading theta crosses the goal line inside the mouth;
+    also returns the y at which it crosses (NaN where it does not reach the line)."""
+    cos = np.cos(theta)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(cos > 1e-9, (scenario.GOAL_LINE_X_M - x) / cos, np.nan)
+    y_cross = y + t * np.sin(theta)
+    hits = np.isfinite(y_cross) & (t >= 0.0) & in_goal_mouth(np.nan_to_num(y_cross, nan=-1.0))
+    return hits, y_cross
+
+
+def distance_to_segment(px, py, ax, ay, bx, by):
+    """Distance from point P to the segment A-B (elementwise)."""
+    abx, aby = bx - ax, by - ay
+    length2 = abx * abx + aby * aby
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(length2 > 0.0, ((px - ax) * abx + (py - ay) * aby) / length2, 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.hypot(px - (ax + t * abx), py - (ay + t * aby))
+
+
+def in_zone(px, py, ox, oy, heading, depth_m, width_m):
+    """True where P lies in the rectangle that starts at O, reaches `depth_m` along `heading` and
+    is `width_m` wide, centred on the heading line."""
+    dx, dy = px - ox, py - oy
+    cos, sin = np.cos(heading), np.sin(heading)
+    along = dx * cos + dy * sin
+    across = -dx * sin + dy * cos
+    return (along >= 0.0) & (along <= depth_m) & (np.abs(across) <= 0.5 * width_m)
+
+
+def wrap_angle(theta):
+    """theta wrapped to [-pi, pi)."""
+    return (np.asarray(theta) + np.pi) % (2.0 * np.pi) - np.pi

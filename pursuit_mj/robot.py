@@ -1,0 +1,66 @@
+"""The differential-drive robot's geometry, read from the compiled model, and (v, omega) <-> wheels.
+
+One source of truth: the wheel radius, the track and the front face are what `models/` defines.
+Body velocity (v m/s forward, omega rad/s yaw, counter-clockwise positive) and wheel angular
+velocities (left, right) in rad/s relate through
+
+    left = (v - omega * track / 2) / radius,   right = (v + omega * track / 2) / radius.
+"""
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from pursuit_mj import scene
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotGeometry:
+    """What the game needs of one robot's model, in metres and rad/s."""
+
+    wheel_radius_m: float
+    track_m: float                  # distance between the two wheel contact points
+    front_face_m: float             # from the robot's centre to its front face, along its heading
+    half_width_m: float             # half the footprint's width
+    dribbler_offset_m: float        # from the centre to a held ball's centre, along the heading
+    max_wheel_speed_rad_s: float    # the actuators' ctrlrange
+
+    @classmethod
+    def from_model(cls, model, robot="pursuer"):
+        """Reads the geometry of `robot` ('pursuer' or 'evader') from a compiled scene model."""
+        if robot not in scene.ROBOT_NAMES:
+            raise ValueError(f"robot must be one of {scene.ROBOT_NAMES}, got {robot!r}")
+        left = model.body(f"{robot}_left_wheel")
+        right = model.body(f"{robot}_right_wheel")
+        shell = model.geom(f"{robot}_shell")
+        ctrl = model.actuator(f"{robot}_left_wheel").ctrlrange
+        return cls(
+            wheel_radius_m=float(model.geom(f"{robot}_left_wheel").size[0]),
+            track_m=float(abs(left.pos[1] - right.pos[1])),
+            front_face_m=float(shell.pos[0] + shell.size[0]),
+            half_width_m=float(shell.size[1]),
+            dribbler_offset_m=float(model.site(f"{robot}_dribbler").pos[0]),
+            max_wheel_speed_rad_s=float(min(abs(ctrl[0]), abs(ctrl[1]))),
+        )
+
+    def wheel_speeds(self, v, omega):
+        """(left, right) wheel angular velocities in rad/s for forward speed v m/s and yaw rate
+        omega rad/s. Works elementwise on arrays."""
+        half = 0.5 * self.track_m * np.asarray(omega, dtype=float)
+        v = np.asarray(v, dtype=float)
+        return (v - half) / self.wheel_radius_m, (v + half) / self.wheel_radius_m
+
+    def body_velocity(self, left, right):
+        """(v m/s, omega rad/s) for wheel angular velocities (left, right) in rad/s."""
+        left = np.asarray(left, dtype=float)
+        right = np.asarray(right, dtype=float)
+        v = 0.5 * self.wheel_radius_m * (left + right)
+        omega = self.wheel_radius_m * (right - left) / self.track_m
+        return v, omega
+
+
+@functools.lru_cache(maxsize=None)
+def default_geometry(robot="pursuer"):
+    """The geometry of `robot` in the intercept scene (`models/scene.xml`)."""
+    return RobotGeometry.from_model(scene.scene_model(), robot)

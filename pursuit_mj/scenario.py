@@ -1,0 +1,49 @@
+"""The intercept scenario's settled numbers, each in one place (../shared/SCENARIO.md).
+
+Rows the paper fixes keep the paper's value; rows SCENARIO.md settles keep its value. What the
+MJCF model defines (wheel radius, track, the robot's front face, the ball's radius) is not here: it
+is read from the compiled model (`pursuit_mj.robot`, `pursuit_mj.ball`).
+"""
+
+import numpy as np
+
+# World.
+FIELD_LENGTH_M = 10.0
+FIELD_WIDTH_M = 5.0
+GOAL_LINE_X_M = 10.0
+GOAL_MOUTH_Y_M = (1.5, 3.5)
+GOAL_CENTRE_XY_M = (10.0, 2.5)
+
+# Timing.
+CONTROL_PERIOD_S = 0.1
+TIME_LIMIT_S = 30.0
+
+# Players (paper).
+PURSUER_START_POSE = (7.5, 2.5, np.pi)      # x m, y m, theta rad
+EVADER_START_XY_M = (5.0, 2.5)
+PURSUER_SPEED_MPS = 1.5
+EVADER_SPEED_MPS = 1.5
+PURSUER_MAX_OMEGA_RAD_S = 2.0
+EVADER_MAX_OMEGA_RAD_S = 1.0
+NUM_ACTIONS = 11
+# P's actions: omega = j * 2/5 rad/s; E's virtual actions: omega = j * 1/5 rad/s, j = -5 ... 5.
+PURSUER_ACTIONS_RAD_S = np.linspace(-PURSUER_MAX_OMEGA_RAD_S, PURSUER_MAX_OMEGA_RAD_S, NUM_ACTIONS)
+EVADER_VIRTUAL_ACTIONS_RAD_S = np.linspace(-EVADER_MAX_OMEGA_RAD_S, EVADER_MAX_OMEGA_RAD_S,
+                                           NUM_ACTIONS)
+
+# The ball after a shot (paper).
+SHOT_SPEED_MPS = 5.0
+BALL_DECELERATION_MPS2 = 2.0
+BALL_STOPPED_SPEED_MPS = 0.05
+
+# How a game ends (settled).
+CAPTURE_ZONE_DEPTH_M = 0.5
+CAPTURE_ZONE_WIDTH_M = 0.6
+
+# P's view of E and the ball (settled): a good MSL vision system.
+OBSERVATION_SIGMA_XY_M = 0.02
+OBSERVATION_SIGMA_THETA_RAD = 0.02
+
+# The paper's Table 1.
+TABLE1_START_ANGLES_RAD = (0.0, 0.2, 0.4, 0.6, 0.8, 0.9, 1.0, 1.05, 1.15, 1.25)
+TABLE1_GAMES = 50
