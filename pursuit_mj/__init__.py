@@ -10,6 +10,8 @@ if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
     os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 from pursuit_mj.game_state import BallState, EvaderCommand, GameState, RobotState  # noqa: E402
+from pursuit_mj.evaders import RuleBasedEvader  # noqa: E402
+from pursuit_mj import suite  # noqa: E402
 
-__all__ = ["BallState", "EvaderCommand", "GameState", "RobotState"]
+__all__ = ["BallState", "EvaderCommand", "GameState", "RobotState", "RuleBasedEvader", "suite"]
 __version__ = "0.1.0"

@@ -21,14 +21,20 @@
           <geom type="sphere" size="0.07" mass="1.0" friction="1.2 0.005 0.0001" material="tyre"/>
         </default>
         <default class="caster">
-          <!-- condim 1 and priority 1: the casters slide without friction whatever they touch. -->
+          <!-- condim 1 and priority 1: the casters slide without friction whatever they touch.
+               They sit 1 mm above the floor (like sprung casters) so that the driven wheels carry
+               the robot's weight and their traction; the robot tips onto one only when it pitches. -->
           <geom type="sphere" size="0.03" mass="0.2" condim="1" priority="1" friction="0 0 0"/>
         </default>
       </default>
       <default class="drive">
-        <joint type="hinge" axis="0 1 0" damping="0.01"/>
-        <!-- Wheel angular velocity in rad/s; the force range keeps a step command from flipping the robot. -->
-        <velocity kv="20" ctrlrange="-30 30" forcerange="-5 5"/>
+        <!-- armature: the motor and gearbox's reflected inertia (kg m^2). Without it a wheel's
+             tangential contact is a soft spring on a 1 kg wheel, and the heavy chassis yaws
+             past the commanded turn rate (25 % on a step) while the tyres creep. -->
+        <joint type="hinge" axis="0 1 0" damping="0.01" armature="0.1"/>
+        <!-- Wheel angular velocity in rad/s; the force range (N m) keeps a step command from
+             flipping the robot and gives 0 to 1.5 m/s in about 0.4 s. -->
+        <velocity kv="20" ctrlrange="-30 30" forcerange="-10 10"/>
       </default>
     </default>
   </default>
@@ -48,8 +54,8 @@
       <geom name="shell_visual" class="visual" type="box" size="0.25 0.25 0.31" pos="0 0 0.35"/>
       <geom name="mast_visual" class="visual" type="cylinder" size="0.04 0.04" pos="0 0 0.7"
             material="frame"/>
-      <geom name="caster_front" class="caster" pos="0.18 0 0.03"/>
-      <geom name="caster_rear" class="caster" pos="-0.18 0 0.03"/>
+      <geom name="caster_front" class="caster" pos="0.18 0 0.031"/>
+      <geom name="caster_rear" class="caster" pos="-0.18 0 0.031"/>
       <site name="imu" pos="0 0 0.07" size="0.01"/>
       <!-- Where a held ball's centre sits: 4.5 mm ahead of the front face, ball radius 0.11 m up. -->
       <site name="dribbler" pos="0.3645 0 0.11" size="0.02" rgba="1 1 0 0.3"/>

@@ -1,0 +1,47 @@
+"""Evaders: the paper's rule-based one and others to learn against, selectable by name.
+
+Any object with `reset(random_state)` and `__call__(state: GameState) -> EvaderCommand` can play E;
+`make(name, **kwargs)` builds the named ones.
+"""
+
+from pursuit_mj.evaders.rule_based import RuleBasedEvader
+
+
+def _stochastic(**kwargs):
+    from pursuit_mj.evaders.stochastic import StochasticPreferenceEvader
+    return StochasticPreferenceEvader(**kwargs)
+
+
+def _potential_field(**kwargs):
+    from pursuit_mj.evaders.potential_field import PotentialFieldEvader
+    return PotentialFieldEvader(**kwargs)
+
+
+_REGISTRY = {
+    "rule_based": RuleBasedEvader,
+    "stochastic_preference": _stochastic,
+    "potential_field": _potential_field,
+}
+NAMES = tuple(_REGISTRY)
+
+
+def make(name, **kwargs):
+    """The evader called `name` (one of NAMES), built with `kwargs`."""
+    try:
+        factory = _REGISTRY[name]
+    except KeyError:
+        raise ValueError(f"unknown evader {name!r}; valid names: {', '.join(NAMES)}") from None
+    return factory(**kwargs)
+
+
+def resolve(evader):
+    """An evader object from the task's `evader` argument: None (the rule-based evader), a name
+    from NAMES, or any object with `reset` and `__call__`."""
+    if evader is None:
+        return RuleBasedEvader()
+    if isinstance(evader, str):
+        return make(evader)
+    if not (callable(evader) and callable(getattr(evader, "reset", None))):
+        raise TypeError(f"evader must be None, one of {NAMES}, or an object with reset(random_state)"
+                        f" and __call__(state) -> EvaderCommand; got {evader!r}")
+    return evader

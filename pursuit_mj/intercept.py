@@ -1,0 +1,327 @@
+"""The `intercept` domain: the paper's one-versus-one game as dm_control tasks.
+
+E dribbles toward the goal at x = 10 and shoots; P intercepts. P wins on a capture or when the
+ball leaves the field (or stops after a shot); E wins on a goal (SCENARIO.md, "How a game ends").
+Tasks: `dribble` (the paper's game: E starts with the ball at its feet, heading `start_angle`),
+`shot` (the game begins with E's shot along `start_angle`, so E is the ball from the first step)
+and `random` (start poses drawn from the task's `random`, for training and studies).
+"""
+
+import collections
+import copy
+import math
+
+import numpy as np
+from dm_control.rl import control
+from dm_control.suite import base
+from dm_control.utils import containers
+from dm_env import specs
+
+from pursuit_mj import evaders, features, pitch, scenario
+from pursuit_mj.game_state import BallState, GameState, RobotState, check_command
+from pursuit_mj.physics import Physics
+
+_DEFAULT_TIME_LIMIT_S = scenario.TIME_LIMIT_S
+_CONTROL_TIMESTEP_S = scenario.CONTROL_PERIOD_S
+OUTCOMES = ("capture", "ball_out", "ball_stopped", "goal", "timeout")
+PURSUER_WINS = ("capture", "ball_out", "ball_stopped")
+# Where the `random` task may start E and P, and how far apart at least (m).
+_RANDOM_MARGIN_M = 0.5
+_RANDOM_EVADER_MAX_X_M = 8.0
+_RANDOM_MIN_SEPARATION_M = 1.5
+
+# P's observation: key -> length (documented in the README).
+OBSERVATION_SIZES = collections.OrderedDict([
+    ("pursuer_pose", 3), ("pursuer_velocity", 2), ("evader_pose", 3), ("evader_pose_fresh", 1),
+    ("evader_pose_delay", 1), ("ball_position", 2), ("ball_position_fresh", 1),
+    ("ball_position_delay", 1), ("evader_has_ball", 1), ("time", 1)])
+
+SUITE = containers.TaggedTasks()
+
+
+def _environment(task, environment_kwargs):
+    environment_kwargs = dict(environment_kwargs or {})
+    environment_kwargs.setdefault("control_timestep", _CONTROL_TIMESTEP_S)
+    physics = Physics.load(ball_deceleration_mps2=task.ball_deceleration_mps2)
+    return control.Environment(physics, task, time_limit=task.time_limit_s, **environment_kwargs)
+
+
+@SUITE.add("benchmarking", "paper")
+def dribble(environment_kwargs=None, **task_kwargs):
+    """The paper's game: E at (5, 2.5) heading `start_angle` with the ball at its dribbler."""
+    return _environment(Intercept(start="dribble", **task_kwargs), environment_kwargs)
+
+
+@SUITE.add("benchmarking")
+def shot(environment_kwargs=None, **task_kwargs):
+    """The game from E's shot along `start_angle`: E is the ball from the first step."""
+    return _environment(Intercept(start="shot", **task_kwargs), environment_kwargs)
+
+
+@SUITE.add("training")
+def random(environment_kwargs=None, **task_kwargs):
+    """Start poses drawn from the task's `random`: E (with the ball) and P inside the field."""
+    return _environment(Intercept(start="random", **task_kwargs), environment_kwargs)
+
+
+class Intercept(base.Task):
+    """The intercept game. Keyword arguments default to the paper's and SCENARIO.md's values.
+
+    P's action is its two wheel angular velocities (left, right) in rad/s, bounded by the
+    actuators' ctrlrange. The game limits P as the paper does: the command is mapped to (v, omega),
+    clipped to `pursuer_speed_mps` and `pursuer_max_omega_rad_s`, and mapped back to the wheels.
+    E's command is clipped the same way to E's limits.
+
+    Reward: the paper's single payoff J of the true current state (features.py), in [0, 1].
+    """
+
+    def __init__(self, start="dribble", start_angle=0.0,
+                 pursuer_start=scenario.PURSUER_START_POSE,
+                 evader_start=scenario.EVADER_START_XY_M,
+                 pursuer_speed_mps=scenario.PURSUER_SPEED_MPS,
+                 pursuer_max_omega_rad_s=scenario.PURSUER_MAX_OMEGA_RAD_S,
+                 evader_speed_mps=scenario.EVADER_SPEED_MPS,
+                 evader_max_omega_rad_s=scenario.EVADER_MAX_OMEGA_RAD_S,
+                 capture_zone_depth_m=scenario.CAPTURE_ZONE_DEPTH_M,
+                 capture_zone_width_m=scenario.CAPTURE_ZONE_WIDTH_M,
+                 time_limit_s=_DEFAULT_TIME_LIMIT_S,
+                 ball_deceleration_mps2=scenario.BALL_DECELERATION_MPS2,
+                 shot_speed_mps=scenario.SHOT_SPEED_MPS,
+                 evader=None, observation_noise=None, random=None):
+        if start not in ("dribble", "shot", "random"):
+            raise ValueError(f"start must be 'dribble', 'shot' or 'random', got {start!r}")
+        _check_finite("start_angle", start_angle)
+        self.pursuer_start = _check_pose("pursuer_start", pursuer_start, 3)
+        self.evader_start = _check_pose("evader_start", evader_start, 2)
+        for name, value in dict(pursuer_speed_mps=pursuer_speed_mps,
+                                pursuer_max_omega_rad_s=pursuer_max_omega_rad_s,
+                                evader_speed_mps=evader_speed_mps,
+                                evader_max_omega_rad_s=evader_max_omega_rad_s,
+                                capture_zone_depth_m=capture_zone_depth_m,
+                                capture_zone_width_m=capture_zone_width_m,
+                                ball_deceleration_mps2=ball_deceleration_mps2,
+                                shot_speed_mps=shot_speed_mps).items():
+            _check_finite(name, value)
+            if value < 0.0:
+                raise ValueError(f"{name} must be >= 0, got {value!r}")
+        _check_finite("time_limit_s", time_limit_s)
+        if time_limit_s <= 0.0:
+            raise ValueError(f"time_limit_s must be > 0, got {time_limit_s!r}")
+        self.start = start
+        self.start_angle = float(start_angle)
+        self.pursuer_speed_mps = float(pursuer_speed_mps)
+        self.pursuer_max_omega_rad_s = float(pursuer_max_omega_rad_s)
+        self.evader_speed_mps = float(evader_speed_mps)
+        self.evader_max_omega_rad_s = float(evader_max_omega_rad_s)
+        self.capture_zone_depth_m = float(capture_zone_depth_m)
+        self.capture_zone_width_m = float(capture_zone_width_m)
+        self.time_limit_s = float(time_limit_s)
+        self.ball_deceleration_mps2 = float(ball_deceleration_mps2)
+        self.shot_speed_mps = float(shot_speed_mps)
+        self.evader = evaders.resolve(evader)
+        if observation_noise is None:
+            from estimation import noise
+            observation_noise = noise.GaussianPose(scenario.OBSERVATION_SIGMA_XY_M,
+                                                   scenario.OBSERVATION_SIGMA_THETA_RAD)
+        self.observation_noise = observation_noise
+        self.outcome = None
+        self.evader_command = None
+        super().__init__(random=random)
+
+    # Episode --------------------------------------------------------------------------------
+
+    def initialize_episode(self, physics):
+        evader_seed, evader_noise_seed, ball_noise_seed = self.random.randint(2**31 - 1, size=3)
+        if self.start == "random":
+            pursuer_pose, evader_pose = self._random_start()
+        else:
+            pursuer_pose = self.pursuer_start
+            evader_pose = (*self.evader_start, self.start_angle)
+        physics.set_pose("pursuer", *pursuer_pose)
+        physics.set_pose("evader", *evader_pose)
+        physics.start_dribble()
+        if self.start == "shot":
+            physics.shoot(self.shot_speed_mps)
+        self.evader.reset(np.random.RandomState(evader_seed))
+        self._evader_noise = copy.deepcopy(self.observation_noise)
+        self._ball_noise = copy.deepcopy(self.observation_noise)
+        self._evader_noise.reset(np.random.RandomState(evader_noise_seed))
+        self._ball_noise.reset(np.random.RandomState(ball_noise_seed))
+        self._evader_seen = _Channel(np.array(evader_pose, dtype=float))
+        x, y, _, _ = physics.ball_state()
+        self._ball_seen = _Channel(np.array([x, y, 0.0]))
+        self._previous_ball_xy = (x, y)
+        self.outcome = None
+        self.evader_command = None
+
+    def _random_start(self):
+        rng, margin = self.random, _RANDOM_MARGIN_M
+        evader = (rng.uniform(1.0, _RANDOM_EVADER_MAX_X_M),
+                  rng.uniform(margin, scenario.FIELD_WIDTH_M - margin),
+                  rng.uniform(-0.5 * math.pi, 0.5 * math.pi))
+        while True:
+            pursuer = (rng.uniform(margin, scenario.FIELD_LENGTH_M - margin),
+                       rng.uniform(margin, scenario.FIELD_WIDTH_M - margin),
+                       rng.uniform(-math.pi, math.pi))
+            if math.dist(pursuer[:2], evader[:2]) >= _RANDOM_MIN_SEPARATION_M:
+                return pursuer, evader
+
+    # Control cycle --------------------------------------------------------------------------
+
+    def before_step(self, action, physics):
+        action = np.asarray(action, dtype=float)
+        if action.shape != (2,):
+            raise ValueError(f"action must have shape (2,): P's (left, right) wheel angular "
+                             f"velocities in rad/s; got shape {action.shape}: {action!r}")
+        if not np.all(np.isfinite(action)):
+            raise ValueError(f"action must be finite, got {action!r}")
+        geometry = physics.geometry("pursuer")
+        v, omega = geometry.body_velocity(*action)
+        physics.set_wheel_speeds("pursuer", geometry.wheel_speeds(
+            np.clip(v, -self.pursuer_speed_mps, self.pursuer_speed_mps),
+            np.clip(omega, -self.pursuer_max_omega_rad_s, self.pursuer_max_omega_rad_s)))
+
+        command = check_command(self.evader(self.game_state(physics)))
+        command = command._replace(
+            v=float(np.clip(command.v, -self.evader_speed_mps, self.evader_speed_mps)),
+            omega=float(np.clip(command.omega, -self.evader_max_omega_rad_s,
+                                self.evader_max_omega_rad_s)))
+        if command.shoot and physics.dribbling:
+            physics.shoot(self.shot_speed_mps)
+        physics.set_wheel_speeds("evader", physics.geometry("evader").wheel_speeds(
+            command.v, command.omega))
+        self.evader_command = command
+
+    def after_step(self, physics):
+        if self.outcome is None:
+            self.outcome = self._judge(physics)
+
+    def _judge(self, physics):
+        """The outcome after this cycle, or None while the game goes on."""
+        bx, by, vx, vy = physics.ball_state()
+        (x0, y0), self._previous_ball_xy = self._previous_ball_xy, (bx, by)
+        line = scenario.GOAL_LINE_X_M
+        if bx >= line and x0 < line:
+            # Where the centre crossed the line, between the two cycles' positions.
+            y_cross = y0 + (by - y0) * (line - x0) / (bx - x0)
+            return "goal" if pitch.in_goal_mouth(y_cross) else "ball_out"
+        if not pitch.in_field(bx, by):
+            return "ball_out"
+        if self._captured(physics, bx, by, vx, vy):
+            return "capture"
+        if not physics.dribbling and math.hypot(vx, vy) < scenario.BALL_STOPPED_SPEED_MPS:
+            return "ball_stopped"
+        if physics.time() >= self.time_limit_s - 1e-9:
+            return "timeout"
+        return None
+
+    def _captured(self, physics, bx, by, vx, vy):
+        if physics.touching_ball("pursuer"):
+            return True
+        px, py, _ = physics.pose("pursuer")
+        if physics.dribbling:
+            ex, ey, heading = physics.pose("evader")
+            front = physics.geometry("evader").front_face_m
+            ox, oy = ex + front * math.cos(heading), ey + front * math.sin(heading)
+        else:
+            ox, oy, heading = bx, by, math.atan2(vy, vx)
+        return bool(pitch.in_zone(px, py, ox, oy, heading, self.capture_zone_depth_m,
+                                  self.capture_zone_width_m))
+
+    def get_termination(self, physics):
+        """0 (a true end) on capture, ball out, ball stopped or goal; None otherwise: the time
+        limit is the environment's and ends with discount 1."""
+        if self.outcome is not None and self.outcome != "timeout":
+            return 0.0
+        return None
+
+    # What P sees ----------------------------------------------------------------------------
+
+    def game_state(self, physics):
+        """The true `GameState` (for evaders and evaluation, not for P)."""
+        ball = BallState(*physics.ball_state())
+        return GameState(
+            time=physics.time(),
+            pursuer=RobotState(*physics.pose("pursuer"), *physics.body_velocity("pursuer")),
+            evader=RobotState(*physics.pose("evader"), *physics.body_velocity("evader")),
+            ball=ball, evader_has_ball=physics.dribbling)
+
+    def get_observation(self, physics):
+        """P's observation, documented key by key in the README; new arrays every call."""
+        evader_pose = np.array(physics.pose("evader"))
+        bx, by, _, _ = physics.ball_state()
+        evader_fresh = self._evader_seen.receive(self._evader_noise(evader_pose))
+        ball_fresh = self._ball_seen.receive(self._ball_noise(np.array([bx, by, 0.0])))
+        obs = collections.OrderedDict()
+        obs["pursuer_pose"] = np.array(physics.pose("pursuer"))
+        obs["pursuer_velocity"] = np.array(physics.body_velocity("pursuer"))
+        obs["evader_pose"] = self._evader_seen.z.copy()
+        obs["evader_pose_fresh"] = np.array([float(evader_fresh)])
+        obs["evader_pose_delay"] = np.array([float(self._evader_seen.delay_cycles)])
+        obs["ball_position"] = self._ball_seen.z[:2].copy()
+        obs["ball_position_fresh"] = np.array([float(ball_fresh)])
+        obs["ball_position_delay"] = np.array([float(self._ball_seen.delay_cycles)])
+        obs["evader_has_ball"] = np.array([float(physics.dribbling)])
+        obs["time"] = np.array([physics.time()])
+        return obs
+
+    def get_reward(self, physics):
+        """The paper's single payoff J (Eq. 11) of the true current state, in [0, 1]."""
+        px, py, _ = physics.pose("pursuer")
+        bx, by, vx, vy = physics.ball_state()
+        if physics.dribbling:
+            ex, ey, heading = physics.pose("evader")
+            d1 = features.d1_intercept(px, py, ex, ey, heading,
+                                       physics.geometry("evader").front_face_m)
+        else:
+            d1 = features.d1_intercept(px, py, bx, by, math.atan2(vy, vx), 0.0)
+        d2 = features.d2_shooting_line(px, py, bx, by)
+        return float(features.single_payoff(d1, d2))
+
+    def observation_spec(self, physics):
+        """Shapes of P's observation (all float64), without stepping the game."""
+        del physics
+        return collections.OrderedDict(
+            (key, specs.Array((size,), np.float64, name=key))
+            for key, size in OBSERVATION_SIZES.items())
+
+    def action_spec(self, physics):
+        """P's wheel angular velocities (left, right) in rad/s, bounded by its actuators."""
+        model = physics.model
+        ids = [model.actuator(f"pursuer_{side}_wheel").id for side in ("left", "right")]
+        low, high = model.actuator_ctrlrange[ids].T
+        return specs.BoundedArray((2,), float, low.copy(), high.copy(),
+                                  name="pursuer_wheel_speeds_rad_s")
+
+
+class _Channel:
+    """The last measurement delivered on one of P's vision channels."""
+
+    def __init__(self, z0):
+        self.z = z0
+        self.delay_cycles = 0
+
+    def receive(self, measurement):
+        """Keeps `measurement` if one arrived; returns whether one did."""
+        if measurement is None:
+            return False
+        self.z = np.asarray(measurement.z, dtype=float)
+        self.delay_cycles = int(measurement.delay_cycles)
+        return True
+
+
+def _check_finite(name, value):
+    if not isinstance(value, (int, float, np.floating, np.integer)) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+
+
+def _check_pose(name, pose, size):
+    pose = tuple(pose)
+    if len(pose) != size:
+        raise ValueError(f"{name} must have {size} numbers, got {pose!r}")
+    for value in pose:
+        _check_finite(name, value)
+    if not pitch.in_field(pose[0], pose[1]):
+        raise ValueError(f"{name} {pose!r} lies outside the field x in [0, "
+                         f"{scenario.FIELD_LENGTH_M}], y in [0, {scenario.FIELD_WIDTH_M}] m")
+    return tuple(float(v) for v in pose)
