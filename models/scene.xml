@@ -29,8 +29,8 @@
 
   <worldbody>
     <light name="sun" pos="5 2.5 8" dir="0 0 -1" directional="true" diffuse="0.6 0.6 0.6"/>
-    <camera name="overview" pos="5.25 2.5 10.4" xyaxes="1 0 0 0 1 0" fovy="45"/>
-    <camera name="broadcast" pos="5 -6 5" xyaxes="1 0 0 0 0.507 0.862" fovy="45"/>
+    <camera name="overview" pos="5.3 2.5 10.4" xyaxes="1 0 0 0 1 0" fovy="45"/>
+    <camera name="broadcast" pos="5.2 -4 6" xyaxes="1 0 0 0 0.678 0.735" fovy="50"/>
 
     <body name="pursuer" pos="7.5 2.5 0" euler="0 0 3.14159265358979">
       <freejoint name="pursuer_root"/>

@@ -18,7 +18,8 @@ from dm_control.utils import containers
 from dm_env import specs
 
 from pursuit_mj import evaders, features, pitch, scenario
-from pursuit_mj.game_state import BallState, GameState, RobotState, check_command
+from pursuit_mj.game_state import (BallState, EvaderCommand, GameState, RobotState,
+                                   check_command)
 from pursuit_mj.physics import Physics
 
 _DEFAULT_TIME_LIMIT_S = scenario.TIME_LIMIT_S
@@ -151,9 +152,17 @@ class Intercept(base.Task):
         x, y, _, _ = physics.ball_state()
         self._ball_seen = _Channel(np.array([x, y, 0.0]))
         self._previous_ball_xy = (x, y)
+        self._evader_front_m = physics.geometry("evader").front_face_m
+        self._pursuer_geometry = physics.geometry("pursuer")
+        self._evader_geometry = physics.geometry("evader")
         self.outcome = None
         self.evader_command = None
+        self._refresh(physics)
 
+    def _refresh(self, physics):
+        """Reads the true state once per control cycle; the evader, the judge, the observation
+        and the reward all use this one reading."""
+        self._state = self.game_state(physics)
     def _random_start(self):
         rng, margin = self.random, _RANDOM_MARGIN_M
         evader = (rng.uniform(1.0, _RANDOM_EVADER_MAX_X_M),
@@ -169,36 +178,35 @@ class Intercept(base.Task):
     # Control cycle --------------------------------------------------------------------------
 
     def before_step(self, action, physics):
-        action = np.asarray(action, dtype=float)
-        if action.shape != (2,):
+        shape = np.shape(action)
+        if shape != (2,):
             raise ValueError(f"action must have shape (2,): P's (left, right) wheel angular "
-                             f"velocities in rad/s; got shape {action.shape}: {action!r}")
-        if not np.all(np.isfinite(action)):
+                             f"velocities in rad/s; got shape {shape}: {action!r}")
+        left, right = float(action[0]), float(action[1])
+        if not (math.isfinite(left) and math.isfinite(right)):
             raise ValueError(f"action must be finite, got {action!r}")
-        geometry = physics.geometry("pursuer")
-        v, omega = geometry.body_velocity(*action)
+        geometry = self._pursuer_geometry
+        v, omega = geometry.body_velocity(left, right)
         physics.set_wheel_speeds("pursuer", geometry.wheel_speeds(
-            np.clip(v, -self.pursuer_speed_mps, self.pursuer_speed_mps),
-            np.clip(omega, -self.pursuer_max_omega_rad_s, self.pursuer_max_omega_rad_s)))
+            _clip(v, self.pursuer_speed_mps), _clip(omega, self.pursuer_max_omega_rad_s)))
 
-        command = check_command(self.evader(self.game_state(physics)))
-        command = command._replace(
-            v=float(np.clip(command.v, -self.evader_speed_mps, self.evader_speed_mps)),
-            omega=float(np.clip(command.omega, -self.evader_max_omega_rad_s,
-                                self.evader_max_omega_rad_s)))
+        command = check_command(self.evader(self._state))
+        command = EvaderCommand(_clip(command.v, self.evader_speed_mps),
+                                _clip(command.omega, self.evader_max_omega_rad_s), command.shoot)
         if command.shoot and physics.dribbling:
             physics.shoot(self.shot_speed_mps)
-        physics.set_wheel_speeds("evader", physics.geometry("evader").wheel_speeds(
+        physics.set_wheel_speeds("evader", self._evader_geometry.wheel_speeds(
             command.v, command.omega))
         self.evader_command = command
 
     def after_step(self, physics):
+        self._refresh(physics)
         if self.outcome is None:
             self.outcome = self._judge(physics)
 
     def _judge(self, physics):
         """The outcome after this cycle, or None while the game goes on."""
-        bx, by, vx, vy = physics.ball_state()
+        bx, by, vx, vy = self._state.ball
         (x0, y0), self._previous_ball_xy = self._previous_ball_xy, (bx, by)
         line = scenario.GOAL_LINE_X_M
         if bx >= line and x0 < line:
@@ -209,24 +217,25 @@ class Intercept(base.Task):
             return "ball_out"
         if self._captured(physics, bx, by, vx, vy):
             return "capture"
-        if not physics.dribbling and math.hypot(vx, vy) < scenario.BALL_STOPPED_SPEED_MPS:
+        if not self._state.evader_has_ball and math.hypot(vx, vy) < scenario.BALL_STOPPED_SPEED_MPS:
             return "ball_stopped"
-        if physics.time() >= self.time_limit_s - 1e-9:
+        if self._state.time >= self.time_limit_s - 1e-9:
             return "timeout"
         return None
 
     def _captured(self, physics, bx, by, vx, vy):
         if physics.touching_ball("pursuer"):
             return True
-        px, py, _ = physics.pose("pursuer")
-        if physics.dribbling:
-            ex, ey, heading = physics.pose("evader")
-            front = physics.geometry("evader").front_face_m
+        state = self._state
+        px, py = state.pursuer.x, state.pursuer.y
+        if state.evader_has_ball:
+            ex, ey, heading = state.evader.x, state.evader.y, state.evader.theta
+            front = self._evader_front_m
             ox, oy = ex + front * math.cos(heading), ey + front * math.sin(heading)
         else:
             ox, oy, heading = bx, by, math.atan2(vy, vx)
-        return bool(pitch.in_zone(px, py, ox, oy, heading, self.capture_zone_depth_m,
-                                  self.capture_zone_width_m))
+        return _in_zone(px, py, ox, oy, heading, self.capture_zone_depth_m,
+                        self.capture_zone_width_m)
 
     def get_termination(self, physics):
         """0 (a true end) on capture, ball out, ball stopped or goal; None otherwise: the time
@@ -248,31 +257,32 @@ class Intercept(base.Task):
 
     def get_observation(self, physics):
         """P's observation, documented key by key in the README; new arrays every call."""
-        evader_pose = np.array(physics.pose("evader"))
-        bx, by, _, _ = physics.ball_state()
-        evader_fresh = self._evader_seen.receive(self._evader_noise(evader_pose))
-        ball_fresh = self._ball_seen.receive(self._ball_noise(np.array([bx, by, 0.0])))
+        state = self._state
+        p, e, ball = state.pursuer, state.evader, state.ball
+        evader_fresh = self._evader_seen.receive(self._evader_noise(np.array(e[:3])))
+        ball_fresh = self._ball_seen.receive(self._ball_noise(np.array([ball.x, ball.y, 0.0])))
         obs = collections.OrderedDict()
-        obs["pursuer_pose"] = np.array(physics.pose("pursuer"))
-        obs["pursuer_velocity"] = np.array(physics.body_velocity("pursuer"))
+        obs["pursuer_pose"] = np.array(p[:3])
+        obs["pursuer_velocity"] = np.array(p[3:])
         obs["evader_pose"] = self._evader_seen.z.copy()
         obs["evader_pose_fresh"] = np.array([float(evader_fresh)])
         obs["evader_pose_delay"] = np.array([float(self._evader_seen.delay_cycles)])
         obs["ball_position"] = self._ball_seen.z[:2].copy()
         obs["ball_position_fresh"] = np.array([float(ball_fresh)])
         obs["ball_position_delay"] = np.array([float(self._ball_seen.delay_cycles)])
-        obs["evader_has_ball"] = np.array([float(physics.dribbling)])
-        obs["time"] = np.array([physics.time()])
+        obs["evader_has_ball"] = np.array([float(state.evader_has_ball)])
+        obs["time"] = np.array([state.time])
         return obs
 
     def get_reward(self, physics):
         """The paper's single payoff J (Eq. 11) of the true current state, in [0, 1]."""
-        px, py, _ = physics.pose("pursuer")
-        bx, by, vx, vy = physics.ball_state()
-        if physics.dribbling:
-            ex, ey, heading = physics.pose("evader")
-            d1 = features.d1_intercept(px, py, ex, ey, heading,
-                                       physics.geometry("evader").front_face_m)
+        del physics
+        state = self._state
+        px, py = state.pursuer.x, state.pursuer.y
+        bx, by, vx, vy = state.ball
+        if state.evader_has_ball:
+            e = state.evader
+            d1 = features.d1_intercept(px, py, e.x, e.y, e.theta, self._evader_front_m)
         else:
             d1 = features.d1_intercept(px, py, bx, by, math.atan2(vy, vx), 0.0)
         d2 = features.d2_shooting_line(px, py, bx, by)
@@ -308,6 +318,19 @@ class _Channel:
         self.z = np.asarray(measurement.z, dtype=float)
         self.delay_cycles = int(measurement.delay_cycles)
         return True
+
+
+def _in_zone(px, py, ox, oy, heading, depth_m, width_m):
+    """pitch.in_zone for one point, in plain floats (it runs every control cycle)."""
+    dx, dy = px - ox, py - oy
+    cos, sin = math.cos(heading), math.sin(heading)
+    along = dx * cos + dy * sin
+    return 0.0 <= along <= depth_m and abs(-dx * sin + dy * cos) <= 0.5 * width_m
+
+
+def _clip(value, limit):
+    """value clipped to [-limit, limit], as a float."""
+    return float(min(max(value, -limit), limit))
 
 
 def _check_finite(name, value):

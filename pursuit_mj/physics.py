@@ -18,6 +18,9 @@ class Physics(dm_mujoco.Physics):
     """Physics of `models/scene.xml`, built with `Physics.load()`."""
 
     ball_deceleration_mps2 = scenario.BALL_DECELERATION_MPS2
+    # Called with this physics after every physics step when set (video frames between control
+    # cycles); None keeps stepping in one call.
+    substep_observer = None
 
     @classmethod
     def load(cls, path=scene.SCENE_XML, ball_deceleration_mps2=scenario.BALL_DECELERATION_MPS2):
@@ -41,6 +44,12 @@ class Physics(dm_mujoco.Physics):
         self._dribble_eq = model.equality("dribble").id
         self._dribbler_site = model.site("evader_dribbler").id
         self._resistance = ball.RollingResistance(model, self.ball_deceleration_mps2)
+        # Views onto MjData's arrays (they stay valid for this data): the read-outs below run
+        # several times per control cycle, and the named wrapper's attribute access is slow.
+        self._qpos = data.ptr.qpos
+        self._qvel = data.ptr.qvel
+        self._pursuer_geom = np.zeros(model.ngeom, dtype=bool)
+        self._pursuer_geom[self._robots["pursuer"].geoms] = True
 
     def set_ball_deceleration(self, deceleration_mps2):
         """Sets the free ball's rolling deceleration in m/s^2 (the paper's 2 by default)."""
@@ -50,16 +59,23 @@ class Physics(dm_mujoco.Physics):
     # Stepping -------------------------------------------------------------------------------
 
     def step(self, nstep=1):
-        """Advances `nstep` physics steps; a free ball gets its rolling resistance every step."""
+        """Advances `nstep` physics steps; a free ball gets its rolling resistance every step,
+        and a `substep_observer`, if set, sees every step."""
         model, data = self.model.ptr, self.data.ptr
+        observer = self.substep_observer
+        held = self.dribbling  # only the task's operations, between control cycles, change it
         with self.check_invalid_state():
-            if self.dribbling:
+            if held:
                 self._resistance.clear(data)
-                mujoco.mj_step(model, data, nstep)
-                return
+                if observer is None:
+                    mujoco.mj_step(model, data, nstep)
+                    return
             for _ in range(nstep):
-                self._resistance.apply(data)
+                if not held:
+                    self._resistance.apply(data)
                 mujoco.mj_step(model, data)
+                if observer is not None:
+                    observer(self)
 
     # Read-outs ------------------------------------------------------------------------------
 
@@ -67,7 +83,7 @@ class Physics(dm_mujoco.Physics):
         """(x m, y m, theta rad) of robot `name` ('pursuer' or 'evader'); theta is the yaw.
         Read from the free joint's qpos, so it is current right after a step."""
         q = self._robot(name).qpos
-        x, y, _, w, qx, qy, qz = self.data.qpos[q:q + 7]
+        x, y, _, w, qx, qy, qz = self._qpos[q:q + 7]
         theta = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
         return float(x), float(y), theta
 
@@ -76,13 +92,13 @@ class Physics(dm_mujoco.Physics):
         free joint's velocity (linear in the world frame, angular in the body frame)."""
         index = self._robot(name)
         _, _, theta = self.pose(name)
-        vx, vy, _, _, _, wz = self.data.qvel[index.dof:index.dof + 6]
+        vx, vy, _, _, _, wz = self._qvel[index.dof:index.dof + 6]
         return float(vx * math.cos(theta) + vy * math.sin(theta)), float(wz)
 
     def ball_state(self):
         """(x m, y m, vx m/s, vy m/s) of the ball's centre."""
         q, d = self._ball_qpos, self._ball_dof
-        qpos, qvel = self.data.qpos, self.data.qvel
+        qpos, qvel = self._qpos, self._qvel
         return float(qpos[q]), float(qpos[q + 1]), float(qvel[d]), float(qvel[d + 1])
 
     def ball_height(self):
@@ -111,9 +127,10 @@ class Physics(dm_mujoco.Physics):
         if data.ncon == 0:
             return False
         pairs = data.contact.geom[:data.ncon]
-        robot_geoms = self._robot(name).geoms
-        ball_rows = (pairs == self._ball_geom).any(axis=1)
-        return bool(np.isin(pairs[ball_rows], robot_geoms).any())
+        with_ball = pairs[(pairs == self._ball_geom).any(axis=1)]
+        if name == "pursuer":  # the game asks this every cycle: a lookup table
+            return bool(self._pursuer_geom[with_ball].any())
+        return bool(np.isin(with_ball, self._robot(name).geoms).any())
 
     # Wheels ---------------------------------------------------------------------------------
 
@@ -138,15 +155,17 @@ class Physics(dm_mujoco.Physics):
         """Commands robot `name`'s wheels: `wheels` = (left, right) rad/s. A finite command beyond
         the actuators' ctrlrange is clipped to it, as MuJoCo clips controls; a command of the wrong
         shape, or with NaN or infinity, raises ValueError naming the value."""
-        wheels = np.asarray(wheels, dtype=float)
-        if wheels.shape != (2,):
+        shape = np.shape(wheels)
+        if shape != (2,):
             raise ValueError(f"wheel command for {name!r} must have shape (2,) (left, right rad/s),"
-                             f" got shape {wheels.shape}: {wheels!r}")
-        if not np.all(np.isfinite(wheels)):
+                             f" got shape {shape}: {wheels!r}")
+        left, right = float(wheels[0]), float(wheels[1])
+        if not (math.isfinite(left) and math.isfinite(right)):
             raise ValueError(f"wheel command for {name!r} must be finite, got {wheels!r}")
         index = self._robot(name)
-        low, high = index.ctrl_low, index.ctrl_high
-        self.data.ctrl[index.actuators] = np.clip(wheels, low, high)
+        ctrl = self.data.ptr.ctrl
+        ctrl[index.actuators[0]] = min(max(left, index.ctrl_low[0]), index.ctrl_high[0])
+        ctrl[index.actuators[1]] = min(max(right, index.ctrl_low[1]), index.ctrl_high[1])
 
     # Placing --------------------------------------------------------------------------------
 
@@ -173,7 +192,7 @@ class Physics(dm_mujoco.Physics):
     @property
     def dribbling(self):
         """True while E's dribbler holds the ball."""
-        return bool(self.data.eq_active[self._dribble_eq])
+        return bool(self.data.ptr.eq_active[self._dribble_eq])
 
     def dribble_point(self):
         """(x, y) in m of E's dribbler, where a held ball's centre sits (from E's current pose)."""

@@ -10,7 +10,6 @@ velocities (left, right) in rad/s relate through
 import dataclasses
 import functools
 
-import numpy as np
 
 from pursuit_mj import scene
 
@@ -47,14 +46,11 @@ class RobotGeometry:
     def wheel_speeds(self, v, omega):
         """(left, right) wheel angular velocities in rad/s for forward speed v m/s and yaw rate
         omega rad/s. Works elementwise on arrays."""
-        half = 0.5 * self.track_m * np.asarray(omega, dtype=float)
-        v = np.asarray(v, dtype=float)
+        half = 0.5 * self.track_m * omega
         return (v - half) / self.wheel_radius_m, (v + half) / self.wheel_radius_m
 
     def body_velocity(self, left, right):
         """(v m/s, omega rad/s) for wheel angular velocities (left, right) in rad/s."""
-        left = np.asarray(left, dtype=float)
-        right = np.asarray(right, dtype=float)
         v = 0.5 * self.wheel_radius_m * (left + right)
         omega = self.wheel_radius_m * (right - left) / self.track_m
         return v, omega

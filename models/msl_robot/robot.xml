@@ -56,9 +56,9 @@
             material="frame"/>
       <geom name="caster_front" class="caster" pos="0.18 0 0.031"/>
       <geom name="caster_rear" class="caster" pos="-0.18 0 0.031"/>
-      <site name="imu" pos="0 0 0.07" size="0.01"/>
+      <site name="imu" pos="0 0 0.07" size="0.01" group="4"/>
       <!-- Where a held ball's centre sits: 4.5 mm ahead of the front face, ball radius 0.11 m up. -->
-      <site name="dribbler" pos="0.3645 0 0.11" size="0.02" rgba="1 1 0 0.3"/>
+      <site name="dribbler" pos="0.3645 0 0.11" size="0.02" group="4" rgba="1 1 0 0.3"/>
       <body name="left_wheel" pos="0 0.19 0.07">
         <joint name="left_wheel" class="drive"/>
         <geom name="left_wheel" class="wheel"/>
