@@ -83,9 +83,17 @@ def render_fps(quick=False):
     return frames / seconds
 
 
+def filter_update_ms(quick=False):
+    """One CTRV UKF predict+update, ms."""
+    from estimation import timing
+
+    return timing.ukf_update_ms(repeats=50 if quick else 2000, warmup=10 if quick else 200)
+
+
 MEASUREMENTS = {
     "physics_rtf": physics_rtf,
     "env_step_ratio": env_step_ratio,
+    "filter_update_ms": filter_update_ms,
     "render_fps": render_fps,
 }
 
