@@ -18,7 +18,7 @@ STATE_DIM = 5
 MEASUREMENT_DIM = 3
 THETA = 2           # index of the heading in both state and measurement
 _TWO_PI = 2.0 * math.pi
-_STRAIGHT_OMEGA_RAD_S = 1e-6     # below this turn rate the arc formula loses precision
+_STRAIGHT_OMEGA_RAD_S = 1e-4     # below this turn rate the arc formula loses precision
 
 # The pose measurement picks x, y, theta out of the state.
 H = np.hstack([np.eye(MEASUREMENT_DIM), np.zeros((MEASUREMENT_DIM, 2))])

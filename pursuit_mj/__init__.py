@@ -11,7 +11,9 @@ if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
 
 from pursuit_mj.game_state import BallState, EvaderCommand, GameState, RobotState  # noqa: E402
 from pursuit_mj.evaders import RuleBasedEvader  # noqa: E402
-from pursuit_mj import suite  # noqa: E402
+from pursuit_mj import pursuers, suite  # noqa: E402
+from pursuit_mj.game import GameResult, run_game  # noqa: E402
 
-__all__ = ["BallState", "EvaderCommand", "GameState", "RobotState", "RuleBasedEvader", "suite"]
+__all__ = ["BallState", "EvaderCommand", "GameResult", "GameState", "RobotState",
+           "RuleBasedEvader", "pursuers", "run_game", "suite"]
 __version__ = "0.1.0"

@@ -60,9 +60,58 @@ def _render(args):
           f"({time.perf_counter() - started:.1f} s)")
 
 
+def _table1(args):
+    from pursuit_mj import table1
+
+    if args.noise is None:
+        sigma_xy, sigma_theta = table1.Table1Config.sigma_xy_m, table1.Table1Config.sigma_theta_rad
+    else:
+        sigma_xy, sigma_theta = args.noise
+    config = table1.Table1Config(angles=args.angles, games=args.games, pursuers=args.pursuers,
+                                 horizon=args.horizon, sigma_xy_m=sigma_xy,
+                                 sigma_theta_rad=sigma_theta, seed=args.seed)
+    rows, seconds = table1.run(config, args.out, workers=args.workers, force=args.force,
+                               progress=not args.quiet)
+    print(open(f"{args.out}/table1.md").read())
+    print(f"table1: {len(rows)} games in {seconds:.1f} s with {args.workers} worker(s); "
+          f"results in {args.out}/ ({', '.join(table1.FILES)}, preferences/)")
+
+
+def _noise_pair(text):
+    try:
+        values = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 2 or min(values) < 0:
+        raise argparse.ArgumentTypeError(
+            f"noise must be SIGMA_XY,SIGMA_THETA (m, rad, >= 0; 0,0 for exact), got {text!r}")
+    return values
+
+
 def _build():
     parser = _Parser(prog="pursuit-mj", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    from pursuit_mj import scenario
+
+    table1 = commands.add_parser("table1", help="the paper's Table 1 protocol, beside its rows")
+    table1.add_argument("--games", type=_positive_int, default=scenario.TABLE1_GAMES,
+                        help="games in a row per start angle (default 50)")
+    table1.add_argument("--angles", type=_angles, default=scenario.TABLE1_START_ANGLES_RAD,
+                        help="comma-separated start angles in rad (default: the paper's ten)")
+    table1.add_argument("--pursuers", type=_names, default=("self_adaptive", "equal_preference"),
+                        help="comma-separated pursuer names")
+    table1.add_argument("--horizon", type=int, default=1, help="prediction steps k (1-4)")
+    table1.add_argument("--noise", type=_noise_pair, default=None,
+                        help="observation noise SIGMA_XY,SIGMA_THETA (default 0.02,0.02)")
+    table1.add_argument("--seed", type=int, default=0)
+    table1.add_argument("--workers", type=_positive_int, default=1,
+                        help="parallel processes (the results do not depend on it)")
+    table1.add_argument("--out", default="results/table1")
+    table1.add_argument("--force", action="store_true",
+                        help="replace results of another configuration in --out")
+    table1.add_argument("--quiet", action="store_true", help="no progress bar")
+    table1.set_defaults(run=_table1)
 
     render = commands.add_parser("render", help="render one game to MP4 or GIF, headless")
     render.add_argument("--task", default="dribble", choices=("dribble", "shot", "random"))

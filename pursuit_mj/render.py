@@ -65,7 +65,7 @@ def record_game(env, pursuer, recorder):
     timestep = env.reset()
     pursuer.reset()
     physics = env.physics
-    recorder.capture(physics)
+    recorder(physics)  # the first frame, at the start
     physics.substep_observer = recorder
     try:
         while not timestep.last():

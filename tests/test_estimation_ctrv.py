@@ -5,7 +5,7 @@ import subprocess
 import sys
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from estimation import ctrv
@@ -28,9 +28,12 @@ def test_fx_follows_the_arc_and_the_straight_line():
 @settings(max_examples=50, deadline=None)
 @given(st.floats(-math.pi, math.pi), st.floats(-3.0, 3.0), st.floats(-2.0, 2.0))
 def test_the_ekf_jacobian_is_the_derivative_of_fx(theta, v, omega):
+    h = 1e-6
+    # A central difference that straddles the switch to the straight-line formula measures the
+    # switch (O(w^2 dt^3)), not the derivative.
+    assume(abs(abs(omega) - ctrv._STRAIGHT_OMEGA_RAD_S) > 10 * h)
     x = np.array([0.5, -0.5, theta, v, omega])
     F = ctrv.jacobian_fx(x, DT)
-    h = 1e-6
     for j in range(5):
         d = np.zeros(5)
         d[j] = h

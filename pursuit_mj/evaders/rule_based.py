@@ -61,7 +61,7 @@ class RuleBasedEvader:
 
     def __call__(self, state):
         e, p = state.evader, state.pursuer
-        if state.evader_has_ball and self._clear_shot(state):
+        if state.evader_has_ball and self.clear_shot(state):
             self.last_rule = "shoot"
             return EvaderCommand(self.speed_mps, 0.0, shoot=True)
         bearing_to_p = _bearing(e, p.x, p.y)
@@ -74,7 +74,9 @@ class RuleBasedEvader:
         omega = float(np.clip(self.steer_gain * error, -self.max_omega_rad_s, self.max_omega_rad_s))
         return EvaderCommand(self.speed_mps, omega)
 
-    def _clear_shot(self, state):
+    def clear_shot(self, state):
+        """Rule 1's test on the true state (ball possession aside): in range, the heading's ray
+        inside the mouth, and P's footprint clear of the line to it."""
         e, b, p = state.evader, state.ball, state.pursuer
         gx, gy = scenario.GOAL_CENTRE_XY_M
         if math.hypot(b.x - gx, b.y - gy) > self.shoot_range_m:

@@ -1,0 +1,81 @@
+"""One game of a pursuer against the task's evader: `run_game(env, pursuer) -> GameResult`."""
+
+import dataclasses
+
+import numpy as np
+
+from pursuit_mj import intercept
+
+# Trajectory keys, one row per control cycle (at P's decision).
+TRAJECTORY_KEYS = ("time", "pursuer_pose", "evader_pose", "evader_velocity", "ball",
+                   "evader_has_ball",
+                   "evader_measured", "wheels", "action", "omega", "observed_action",
+                   "situation", "evader_omega", "evader_shoot")
+
+
+@dataclasses.dataclass
+class GameResult:
+    """How a game ended and what happened in it.
+
+    outcome: 'capture', 'ball_out', 'ball_stopped', 'goal' or 'timeout'; pursuer_won: True for
+    the first three; duration: game time in s; trajectory: dict of numpy arrays, one row per
+    control cycle at P's decision:
+      time (s); pursuer_pose, evader_pose (true x m, y m, theta rad); evader_velocity (true
+      v m/s, omega rad/s); ball (true x, y m,
+      vx, vy m/s); evader_has_ball (bool); evader_measured (E's pose as P received it);
+      wheels (P's command, rad/s); action (index of P's action, -1 for a steering law);
+      omega (P's chosen yaw rate, rad/s); observed_action (virtual action P observed, -1 if
+      none); situation (P's situation, -1 if none); evader_omega, evader_shoot (the command E
+      executed in that cycle).
+    """
+
+    outcome: str
+    pursuer_won: bool
+    duration: float
+    trajectory: dict
+
+
+def run_game(env, pursuer, reset_pursuer=True):
+    """Plays one game of `pursuer` (callable on a TimeStep) in `env` (an intercept environment)
+    from env.reset() to the end; pursuer.reset() first unless reset_pursuer is False."""
+    if reset_pursuer and callable(getattr(pursuer, "reset", None)):
+        pursuer.reset()
+    rows = {key: [] for key in TRAJECTORY_KEYS}
+    timestep = env.reset()
+    physics, task = env.physics, env.task
+    while not timestep.last():
+        observation = timestep.observation
+        wheels = np.asarray(pursuer(timestep), dtype=float)
+        decision = getattr(pursuer, "last_decision", None)
+        rows["time"].append(float(physics.data.time))
+        rows["pursuer_pose"].append(physics.pose("pursuer"))
+        rows["evader_pose"].append(physics.pose("evader"))
+        rows["evader_velocity"].append(physics.body_velocity("evader"))
+        rows["ball"].append(physics.ball_state())
+        rows["evader_has_ball"].append(bool(observation["evader_has_ball"][0] > 0.5))
+        rows["evader_measured"].append(np.asarray(observation["evader_pose"], dtype=float))
+        rows["wheels"].append(wheels)
+        rows["action"].append(decision.action if decision else -1)
+        rows["omega"].append(decision.omega_rad_s if decision else np.nan)
+        rows["observed_action"].append(decision.observed_action if decision else -1)
+        rows["situation"].append(decision.situation if decision else -1)
+        timestep = env.step(wheels)
+        command = task.evader_command
+        rows["evader_omega"].append(command.omega if command is not None else np.nan)
+        rows["evader_shoot"].append(bool(command.shoot) if command is not None else False)
+    outcome = task.outcome or "timeout"
+    trajectory = {key: _array(key, values) for key, values in rows.items()}
+    return GameResult(outcome, outcome in intercept.PURSUER_WINS, float(physics.data.time),
+                      trajectory)
+
+
+def _array(key, values):
+    if key in ("action", "observed_action", "situation"):
+        return np.asarray(values, dtype=np.int64)
+    if key in ("evader_has_ball", "evader_shoot"):
+        return np.asarray(values, dtype=bool)
+    width = {"pursuer_pose": 3, "evader_pose": 3, "evader_velocity": 2, "evader_measured": 3,
+             "ball": 4, "wheels": 2}
+    if key in width:
+        return np.asarray(values, dtype=float).reshape(-1, width[key])
+    return np.asarray(values, dtype=float)

@@ -1,0 +1,99 @@
+"""Plots with matplotlib (headless, Agg): game paths on the field in the manner of the paper's
+Fig. 3 (P "+", E "o"), and cumulative wins over a Table 1 chain."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from pursuit_mj import scenario  # noqa: E402
+
+
+def draw_field(ax):
+    """The field's lines, E's goal and the axes in metres."""
+    length, width = scenario.FIELD_LENGTH_M, scenario.FIELD_WIDTH_M
+    ax.plot([0, length, length, 0, 0], [0, 0, width, width, 0], color="0.3", lw=1)
+    ax.plot([length / 2] * 2, [0, width], color="0.6", lw=0.8)
+    low, high = scenario.GOAL_MOUTH_Y_M
+    ax.plot([length, length + 0.6, length + 0.6, length], [low, low, high, high], color="k", lw=2)
+    ax.set_xlim(-0.3, length + 0.9)
+    ax.set_ylim(-0.3, width + 0.3)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def draw_game(ax, trajectory, every=3, label_suffix=""):
+    """P's path as '+', E's (the ball's once shot) as 'o', and E's last capture zone."""
+    p = np.asarray(trajectory["pursuer_pose"])
+    e = np.asarray(trajectory["evader_pose"])
+    ball = np.asarray(trajectory["ball"])
+    ax.plot(p[::every, 0], p[::every, 1], "+", color="tab:purple", ms=5, label="P" + label_suffix)
+    ax.plot(e[::every, 0], e[::every, 1], "o", color="tab:cyan", ms=3, mfc="none",
+            label="E" + label_suffix)
+    ax.plot(ball[:, 0], ball[:, 1], "-", color="0.2", lw=0.6, label="ball")
+    x, y, theta = e[-1]
+    front = 0.25
+    depth, width = scenario.CAPTURE_ZONE_DEPTH_M, scenario.CAPTURE_ZONE_WIDTH_M
+    corners = np.array([[front, -width / 2], [front + depth, -width / 2],
+                        [front + depth, width / 2], [front, width / 2], [front, -width / 2]])
+    rotation = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    zone = corners @ rotation.T + [x, y]
+    ax.plot(zone[:, 0], zone[:, 1], color="tab:red", lw=0.8, label="capture zone (end)")
+
+
+def plot_game(trajectory, path, title=""):
+    fig, ax = plt.subplots(figsize=(7, 4))
+    draw_field(ax)
+    draw_game(ax, trajectory)
+    ax.set_title(title)
+    ax.legend(loc="lower left", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, format="png", dpi=120)
+    plt.close(fig)
+
+
+def cumulative_wins(config, rows, file):
+    """One panel per start angle: P's cumulative wins over the chain, one line per pursuer."""
+    n = len(config.angles)
+    cols = min(n, 5)
+    fig, axes = plt.subplots((n + cols - 1) // cols, cols, figsize=(3 * cols, 2.6 * ((n + cols - 1)
+                             // cols)), squeeze=False, sharey=True)
+    for ax, angle in zip(axes.flat, config.angles):
+        for name in config.pursuers:
+            won = [r["pursuer_won"] for r in rows if r["angle_rad"] == angle
+                   and r["pursuer"] == name]
+            ax.plot(np.arange(1, len(won) + 1), np.cumsum(won), label=name)
+        ax.plot([0, config.games], [0, config.games], ":", color="0.7", lw=0.8)
+        ax.set_title(f"start angle {angle:g} rad", fontsize=9)
+        ax.set_xlabel("game")
+    for ax in axes.flat[n:]:
+        ax.axis("off")
+    axes[0, 0].set_ylabel("P's wins so far")
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(file, format="png", dpi=100)
+    plt.close(fig)
+
+
+def table1_paths(config, trajectories, file):
+    """The first game at each start angle, one panel per angle, every pursuer's paths."""
+    n = len(config.angles)
+    cols = min(n, 5)
+    rows_ = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows_, cols, figsize=(4 * cols, 2.4 * rows_), squeeze=False)
+    for ax, angle in zip(axes.flat, config.angles):
+        draw_field(ax)
+        for name in config.pursuers[:2]:
+            prefix = f"{angle:g}/{name}/1/"
+            trajectory = {key[len(prefix):]: value for key, value in trajectories.items()
+                          if key.startswith(prefix)}
+            if trajectory:
+                draw_game(ax, trajectory, label_suffix=f" {name}")
+        ax.set_title(f"start angle {angle:g} rad, game 1", fontsize=9)
+    for ax in axes.flat[n:]:
+        ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(file, format="png", dpi=90)
+    plt.close(fig)

@@ -1,0 +1,48 @@
+"""Pursuers: the paper's self-adaptive predictive policy, its contrasts and classic steering laws,
+behind one interface.
+
+    p = pursuers.make("self_adaptive", horizon=1)
+    p.reset()                  # a game's start: filters restart, what was learned is kept
+    action = p(timestep)       # (2,) P's wheel angular velocities (left, right), rad/s
+
+One file per step of the method: `situations` (sorting), `prediction`, `payoff`, `preference`
+(Eqs. 8-10), `decision` (the tree), `observer` (filters and the observed action); the policies
+live in `predictive` and `classic`. This module imports only the light ones, so that evaders can
+use `situations` without importing the policies.
+"""
+
+from pursuit_mj.pursuers.preference import PreferenceFileError, PreferenceTable
+from pursuit_mj.pursuers.situations import (FunctionPartition, NoPartition, PaperPartition,
+                                            RelativePartition)
+
+_CLASSES = {
+    "self_adaptive": ("predictive", "SelfAdaptivePursuer"),
+    "equal_preference": ("predictive", "EqualPreferencePursuer"),
+    "oracle": ("predictive", "OraclePursuer"),
+    "minimax": ("predictive", "MinimaxPursuer"),
+    "dirichlet_forgetting": ("predictive", "DirichletForgettingPursuer"),
+    "pure_pursuit": ("classic", "PurePursuit"),
+    "proportional_navigation": ("classic", "ProportionalNavigation"),
+}
+NAMES = tuple(_CLASSES)
+# The policies built on the predictor, which take horizon=k (1 .. 4).
+PREDICTIVE = tuple(name for name, (module, _) in _CLASSES.items() if module == "predictive")
+
+__all__ = ["make", "NAMES", "PREDICTIVE", "PreferenceTable", "PreferenceFileError",
+           "PaperPartition", "RelativePartition", "NoPartition", "FunctionPartition",
+           "pursuer_class"]
+
+
+def pursuer_class(name):
+    """The class of the pursuer called `name` (one of NAMES)."""
+    import importlib
+    try:
+        module, cls = _CLASSES[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown pursuer {name!r}; valid names: {', '.join(NAMES)}") from None
+    return getattr(importlib.import_module(f"pursuit_mj.pursuers.{module}"), cls)
+
+
+def make(name, **kwargs):
+    """A new pursuer called `name` (one of NAMES) built with kwargs ("oracle" needs env=)."""
+    return pursuer_class(name)(**kwargs)

@@ -1,0 +1,317 @@
+"""Action selection on the decision tree (paper, Fig. 2; SCENARIO.md, "steps k").
+
+A P action sequence (i1 .. ik) is worth the sum over depths d of its expected payoff,
+
+    V(i) = sum_d sum_{j1..jd} [prod_l p(j_l | m_{l-1})] J(P_d(i1..id), E_d(j1..jd)),
+
+with m_0 the situation now and m_l the situation of the predicted state after depth l under
+(i1..il, j1..jl): E's preference at each depth is looked up in the predicted situation. P executes
+the first action of the best sequence and re-plans every cycle. `minimax` replaces the
+expectation by E's worst sequence for P: min over j of sum_d J(P_d, E_d).
+
+The search goes depth by depth, keeping P's sequences as prefixes: exhaustive keeps every one;
+`search="beam"` keeps, for each first action, the `beam_width` prefixes with the best value so
+far at each depth (the decision is a first action, so each keeps its own best continuations),
+so that k = 4 fits a cycle. E's tree is always complete.
+"""
+
+import typing
+
+import numpy as np
+
+from pursuit_mj import features, robot, scenario
+from pursuit_mj.pursuers import payoff as payoff_mod
+from pursuit_mj.pursuers import prediction, situations
+
+HORIZONS = (1, 2, 3, 4)
+SEARCHES = ("exhaustive", "beam")
+AGGREGATES = ("expected", "minimax")
+# Payoffs per block (about 0.25 MB of float32 per array): a block's arrays stay in cache.
+_BLOCK_ELEMENTS = 60_000
+
+
+class Plan(typing.NamedTuple):
+    """The chosen first action (index into P's actions and its omega in rad/s), the best
+    sequence (indices) and its value V."""
+
+    action: int
+    omega_rad_s: float
+    sequence: tuple
+    value: float
+
+
+def check_horizon(horizon):
+    """Returns horizon if it is an int in 1..4, else raises ValueError naming it."""
+    if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or (
+            horizon not in HORIZONS):
+        raise ValueError(f"horizon must be an integer in 1 ... 4 (prediction steps), "
+                         f"got {horizon!r}")
+    return int(horizon)
+
+
+class Planner:
+    """P's predictor, payoff and decision tree for a horizon of k steps of step_s seconds.
+
+    The trees of P's and E's sequences are worked out once at the origin and moved to the
+    players' poses each cycle. dtype float32 (the default) is for speed; float64 for checks.
+    """
+
+    def __init__(self, horizon=1, *, search="exhaustive", beam_width=8, step_s=1.0,
+                 payoff=None, partition=None,
+                 pursuer_actions_rad_s=scenario.PURSUER_ACTIONS_RAD_S,
+                 evader_actions_rad_s=scenario.EVADER_VIRTUAL_ACTIONS_RAD_S,
+                 pursuer_speed_mps=scenario.PURSUER_SPEED_MPS,
+                 evader_speed_mps=scenario.EVADER_SPEED_MPS,
+                 evader_front_face_m=None, evader_dribbler_offset_m=None,
+                 ball_deceleration_mps2=scenario.BALL_DECELERATION_MPS2, dtype=np.float32):
+        self.horizon = check_horizon(horizon)
+        if search not in SEARCHES:
+            raise ValueError(f"search must be one of {SEARCHES}, got {search!r}")
+        if search == "beam" and (isinstance(beam_width, bool) or not isinstance(
+                beam_width, (int, np.integer)) or beam_width < 1):
+            raise ValueError(f"beam_width must be a positive integer, got {beam_width!r}")
+        if not (np.isfinite(step_s) and step_s > 0.0):
+            raise ValueError(f"step_s must be a finite number of seconds > 0, got {step_s!r}")
+        self.search = search
+        self.beam_width = int(beam_width) if search == "beam" else None
+        self.step_s = float(step_s)
+        self.payoff = payoff_mod.Payoff() if payoff is None else payoff
+        self.partition = situations.check_partition(
+            situations.PaperPartition() if partition is None else partition)
+        self.pursuer_actions_rad_s = _check_actions("pursuer_actions_rad_s", pursuer_actions_rad_s)
+        self.evader_actions_rad_s = _check_actions("evader_actions_rad_s", evader_actions_rad_s)
+        self.evader_speed_mps = float(evader_speed_mps)
+        self.ball_deceleration_mps2 = float(ball_deceleration_mps2)
+        self.dtype = np.dtype(dtype)
+        if evader_front_face_m is None or evader_dribbler_offset_m is None:
+            geometry = robot.default_geometry("evader")
+            evader_front_face_m = (geometry.front_face_m if evader_front_face_m is None
+                                   else evader_front_face_m)
+            evader_dribbler_offset_m = (geometry.dribbler_offset_m
+                                        if evader_dribbler_offset_m is None
+                                        else evader_dribbler_offset_m)
+        self.evader_front_face_m = float(evader_front_face_m)
+        self.evader_dribbler_offset_m = float(evader_dribbler_offset_m)
+        k = self.horizon
+        inv = 1.0 / self.payoff.scale_m
+        self._p_tree = prediction.Tree(pursuer_speed_mps, [self.pursuer_actions_rad_s] * k,
+                                       self.step_s)
+        self._e_tree = prediction.Tree(self.evader_speed_mps, [self.evader_actions_rad_s] * k,
+                                       self.step_s)
+        # P's payoff rows (x, y, x^2 + y^2, 1) / k about P's own position: a rotation of the
+        # tree's local points, whose norms do not change; only x and y are filled each cycle.
+        self._p_xy = [s[:, :2] * inv for s in self._p_tree.local]
+        self._p_rows = []
+        for xy in self._p_xy:
+            rows = np.ones((len(xy), 4), dtype=self.dtype)
+            rows[:, 2] = np.einsum("ij,ij->i", xy, xy)
+            self._p_rows.append(rows)
+        self._e_targets = [self._local_targets(s) for s in self._e_tree.local]
+
+    def __repr__(self):
+        width = f", beam_width={self.beam_width}" if self.beam_width else ""
+        return (f"Planner(horizon={self.horizon}, search={self.search!r}{width}, "
+                f"step_s={self.step_s}, payoff={self.payoff!r}, partition={self.partition!r})")
+
+    # Public ---------------------------------------------------------------------------------
+
+    def plan(self, pursuer_pose, evader_pose, probabilities=None, evader_first_omega=None,
+             aggregate="expected"):
+        """The Plan against a dribbling E at evader_pose (x m, y m, theta rad).
+
+        probabilities: E's preference (situations, virtual actions), rows summing to 1, or None
+        for equal preference (no situation is sorted). evader_first_omega: E's known yaw rate
+        (rad/s) for the first step (the oracle), virtual actions after it. aggregate:
+        'expected' (Eq. 7 on the tree) or 'minimax'.
+        """
+        values, sequences = self._evader_values(pursuer_pose, evader_pose, probabilities,
+                                                evader_first_omega, aggregate)
+        return self._best(values, sequences)
+
+    def sequence_values(self, pursuer_pose, evader_pose, probabilities=None,
+                        evader_first_omega=None, aggregate="expected"):
+        """V of every P sequence, shape (n,) * k, first action first (exhaustive search only)."""
+        if self.search != "exhaustive":
+            raise ValueError("sequence_values needs search='exhaustive'")
+        values, _ = self._evader_values(pursuer_pose, evader_pose, probabilities,
+                                        evader_first_omega, aggregate)
+        return values.reshape((self.pursuer_actions_rad_s.size,) * self.horizon)
+
+    def plan_ball(self, pursuer_pose, ball_state):
+        """The Plan after a shot: E is the ball, from its estimate (x m, y m, vx m/s, vy m/s),
+        on its straight decelerating path; one branch per depth, no preference."""
+        times = self.step_s * np.arange(1, self.horizon + 1)
+        path = prediction.ball_path(ball_state, times, self.ball_deceleration_mps2)
+        ball = payoff_mod.ball_targets(path)
+        origin = np.asarray(pursuer_pose[:2], dtype=float)
+        scaled = (np.concatenate([ball.intercept_xy, ball.ball_xy]) - origin) * (
+            1.0 / self.payoff.scale_m)
+        targets = [scaled[[d, self.horizon + d]] for d in range(self.horizon)]
+        values, sequences = self._search(pursuer_pose, targets, lambda d: path[d:d + 1],
+                                         (1,) * self.horizon, None, None, "expected")
+        return self._best(values, sequences)
+
+    # Internals ------------------------------------------------------------------------------
+
+    def _local_targets(self, local_states):
+        """E's intercepting points then ball points, (2N, 2), in E's frame, divided by k."""
+        x, y, theta = local_states.T
+        intercept = np.stack(features.intercept_point(x, y, theta, self.evader_front_face_m),
+                             axis=1)
+        ball = prediction.point_ahead(local_states, self.evader_dribbler_offset_m)
+        return np.concatenate([intercept, ball]) / self.payoff.scale_m
+
+    def _evader_values(self, pursuer_pose, evader_pose, probabilities, evader_first_omega,
+                       aggregate):
+        if aggregate not in AGGREGATES:
+            raise ValueError(f"aggregate must be one of {AGGREGATES}, got {aggregate!r}")
+        if evader_first_omega is None:
+            tree, local_targets = self._e_tree, self._e_targets
+        else:
+            actions = [np.array([float(evader_first_omega)])]
+            tree = prediction.Tree(self.evader_speed_mps,
+                                   actions + [self.evader_actions_rad_s] * (self.horizon - 1),
+                                   self.step_s)
+            local_targets = [self._local_targets(s) for s in tree.local]
+        inv = 1.0 / self.payoff.scale_m
+        offset = (np.asarray(evader_pose[:2], dtype=float)
+                  - np.asarray(pursuer_pose[:2], dtype=float)) * inv
+        rotation = _rotation_t(evader_pose[2])
+        targets = [t @ rotation + offset for t in local_targets]
+        first = None
+        if probabilities is not None and aggregate == "expected":
+            probabilities = self._check_probabilities(probabilities)
+            if evader_first_omega is None:
+                m0 = situations.situation_of(self.partition, pursuer_pose, evader_pose)
+                first = probabilities[m0][None, :]
+            else:
+                first = np.ones((1, 1), dtype=self.dtype)
+        world = []      # E's world states, worked out only if situations are sorted
+
+        def evader_states(d):
+            if not world:
+                world.extend(tree.at(evader_pose))
+            return world[d]
+
+        return self._search(pursuer_pose, targets, evader_states,
+                            tree.branching, probabilities if first is not None else None, first,
+                            aggregate)
+
+    def _check_probabilities(self, probabilities):
+        p = np.asarray(probabilities, dtype=self.dtype)
+        expected = (self.partition.size, self.evader_actions_rad_s.size)
+        if p.shape != expected:
+            raise ValueError(f"probabilities must have shape {expected} (situations of "
+                             f"{self.partition!r}, virtual actions), got {p.shape}")
+        return p
+
+    def _search(self, pursuer_pose, targets, evader_states, e_branching, probabilities, weights,
+                aggregate):
+        """(values, sequences) of the P sequences left at the last depth.
+
+        targets: per depth, E's intercepting points then ball points (2N, 2), relative to P
+        and divided by k; evader_states(d): E's world states at depth d + 1 (for situations).
+        """
+        n, k = self.pursuer_actions_rad_s.size, self.horizon
+        inv = 1.0 / self.payoff.scale_m
+        goal = (np.asarray(scenario.GOAL_CENTRE_XY_M)
+                - np.asarray(pursuer_pose[:2], dtype=float)) * inv
+        rotation = _rotation_t(pursuer_pose[2])
+        prefixes = np.zeros(1, dtype=np.intp)
+        cumulative = np.zeros(1)
+        paths = np.zeros((1, 1), dtype=self.dtype)      # minimax: E's path sums per prefix
+        w1, w2 = self.payoff.weights
+        for d in range(k):                              # depths, k <= 4
+            half = len(targets[d]) // 2
+            prepared = payoff_mod.Payoff.prepare_scaled(targets[d][:half], targets[d][half:],
+                                                        goal, self.dtype)
+            sequences = (prefixes[:, None] * n + np.arange(n)).ravel()
+            if sequences.size == self._p_rows[d].shape[0]:          # every sequence
+                rows = self._p_rows[d].copy()
+                rows[:, :2] = self._p_xy[d] @ rotation
+            else:
+                rows = self._p_rows[d][sequences]
+                rows[:, :2] = self._p_xy[d][sequences] @ rotation
+            if aggregate == "expected":
+                values = cumulative[:, None] + self._expected(rows, prepared, weights,
+                                                              prefixes.size)
+            else:
+                parts = self.payoff.outer_parts(rows, prepared)
+                j = w1 * parts[0] + w2 * parts[1]
+                branch = e_branching[d]
+                paths = (paths[:, None, :, None] + j.reshape(prefixes.size, n, -1, branch))
+                paths = paths.reshape(prefixes.size * n, -1)
+                values = paths.min(axis=1).astype(float).reshape(prefixes.size, n)
+            values = values.ravel()
+            if d == k - 1:
+                return values, sequences
+            keep = self._select(values, sequences // n ** d)
+            if weights is not None:
+                p_kept = prediction.to_world(pursuer_pose,
+                                             self._p_tree.local[d][sequences[keep]])
+                weights = self._next_weights(weights, keep // n, p_kept, evader_states(d),
+                                             probabilities)
+            if aggregate == "minimax":
+                paths = paths[keep]
+            prefixes, cumulative = sequences[keep], values[keep]
+        raise AssertionError("unreachable")
+
+    def _expected(self, rows, prepared, weights, count):
+        """(count, n): the expected payoff at this depth of each prefix's n children."""
+        n = self.pursuer_actions_rad_s.size
+        targets = prepared.half_length.size
+        w1, w2 = self.payoff.weights
+        if weights is None:         # equal preference: every E sequence alike
+            weights = np.full((1, targets), 1.0 / targets, dtype=self.dtype)
+        out = np.empty((count, n))
+        block = max(1, _BLOCK_ELEMENTS // (n * targets))
+        for start in range(0, count, block):   # blocks of prefixes, for the cache
+            stop = min(count, start + block)
+            parts = self.payoff.outer_parts(rows[start * n:stop * n], prepared)
+            parts = parts.reshape(2, stop - start, n, targets)
+            w = weights[start:stop] if weights.shape[0] > 1 else weights
+            reduced = np.matmul(parts, w[None, :, :, None])[..., 0]        # (2, block, n)
+            out[start:stop] = w1 * reduced[0] + w2 * reduced[1]
+        return out
+
+    def _next_weights(self, weights, parents, p_kept, e_states, probabilities):
+        """E's sequence weights one depth deeper for each kept P prefix: the parent's weight
+        times p(j | situation of (P prefix state, E sequence state))."""
+        m = situations.classify(self.partition, p_kept[:, 0:1], p_kept[:, 1:2], p_kept[:, 2:3],
+                                e_states[None, :, 0], e_states[None, :, 1], e_states[None, :, 2])
+        parent_weights = weights[parents] if weights.shape[0] > 1 else weights
+        return (parent_weights[:, :, None] * probabilities[m]).reshape(len(parents), -1)
+
+    def _select(self, values, first_actions):
+        """Indices of the prefixes to expand: all, or the beam_width best of each first action
+        (the decision is the first action, so each keeps its own best continuations)."""
+        if self.beam_width is None:
+            return np.arange(values.size)
+        order = np.lexsort((-values, first_actions))
+        grouped = first_actions[order]
+        rank = np.arange(order.size) - np.searchsorted(grouped, grouped, side="left")
+        return np.sort(order[rank < self.beam_width])
+
+    def _best(self, values, sequences):
+        n, k = self.pursuer_actions_rad_s.size, self.horizon
+        best = int(np.argmax(values))
+        code, digits = int(sequences[best]), []
+        for _ in range(k):
+            code, digit = divmod(code, n)
+            digits.append(digit)
+        digits = tuple(reversed(digits))
+        return Plan(digits[0], float(self.pursuer_actions_rad_s[digits[0]]), digits,
+                    float(values[best]))
+
+
+def _rotation_t(theta):
+    """R(theta) transposed: row vectors times it turn by theta counter-clockwise."""
+    c, s = np.cos(float(theta)), np.sin(float(theta))
+    return np.array([[c, s], [-s, c]])
+
+
+def _check_actions(name, actions):
+    actions = np.asarray(actions, dtype=float)
+    if actions.ndim != 1 or actions.size == 0 or not np.all(np.isfinite(actions)):
+        raise ValueError(f"{name} must be a non-empty 1-D array of finite yaw rates (rad/s)")
+    return actions

@@ -1,0 +1,213 @@
+"""P's view of E and the ball: the filters behind a small interface, and the observed action.
+
+A filter is any object with `reset(z0)` and `update(z, delay_cycles=0) -> estimate` whose
+estimate has `.mean` (E: x m, y m, theta rad, v m/s, omega rad/s; the ball: x m, y m, vx m/s,
+vy m/s); `estimation.filters` gives them (`ctrv_ukf` for E by default, `ball` for the ball).
+The policy takes factories (callables with no arguments that give a new filter), so another
+filter plugs in without changing it.
+
+The observed action (paper, section 3) is the virtual action nearest to E's turn rate as the
+filter estimates it. It is given only on a cycle with a fresh measurement of E: on a dropout P
+has learned nothing new about what E did.
+"""
+
+import typing
+
+import numpy as np
+
+from pursuit_mj import scenario
+
+REQUIRED_KEYS = ("pursuer_pose", "evader_pose", "evader_pose_fresh", "evader_pose_delay",
+                 "ball_position", "ball_position_fresh", "ball_position_delay",
+                 "evader_has_ball")
+
+
+def default_evader_filter():
+    """The shipped E filter: estimation's CTRV UKF at the control period, assuming the task's
+    default vision noise (scenario's sigmas)."""
+    from estimation import filters, noise
+    return filters.make("ctrv_ukf", dt=scenario.CONTROL_PERIOD_S,
+                        measurement_noise=noise.GaussianPose(scenario.OBSERVATION_SIGMA_XY_M,
+                                                             scenario.OBSERVATION_SIGMA_THETA_RAD))
+
+
+def default_ball_filter():
+    """The shipped ball filter: estimation's rolling-ball Kalman filter with the game's
+    deceleration."""
+    from estimation import filters, noise
+    return filters.make("ball", dt=scenario.CONTROL_PERIOD_S,
+                        measurement_noise=noise.GaussianPose(scenario.OBSERVATION_SIGMA_XY_M,
+                                                             scenario.OBSERVATION_SIGMA_THETA_RAD),
+                        deceleration_mps2=scenario.BALL_DECELERATION_MPS2)
+
+
+def default_identify(omega_rad_s, virtual_actions_rad_s):
+    """estimation's nearest virtual action (index; ties to the lower index)."""
+    from estimation import identification
+    return identification.nearest_virtual_action(omega_rad_s, virtual_actions_rad_s)
+
+
+def check_observation(observation, keys=REQUIRED_KEYS, who="the pursuer"):
+    """Raises KeyError naming the first key of `keys` that `observation` lacks."""
+    for key in keys:
+        if key not in observation:
+            raise KeyError(f"the observation lacks {key!r}, which {who} needs; it has "
+                           f"{sorted(observation)}")
+
+
+class View(typing.NamedTuple):
+    """P's belief this cycle: E's estimate (5,), the ball's estimate (4,), the observed virtual
+    action (index) or None, the age of E's measurement (cycles), and whether E dribbles."""
+
+    evader: np.ndarray
+    ball: np.ndarray
+    observed_action: typing.Optional[int]
+    delay_cycles: int
+    has_ball: bool
+
+
+class Observer:
+    """Runs P's two filters on each observation and names E's observed virtual action.
+
+    After a shot (and from the first step of a game that starts with the ball shot) the ball
+    filter restarts from the ball's measurement with the known shot speed along E's estimated
+    heading as its initial velocity: the game's rule, better than starting at rest.
+    """
+
+    def __init__(self, evader_filter=default_evader_filter, ball_filter=default_ball_filter,
+                 identify=default_identify,
+                 virtual_actions_rad_s=scenario.EVADER_VIRTUAL_ACTIONS_RAD_S,
+                 shot_speed_mps=scenario.SHOT_SPEED_MPS):
+        for name, factory in (("evader_filter", evader_filter), ("ball_filter", ball_filter),
+                              ("identify", identify)):
+            if not callable(factory):
+                raise TypeError(f"{name} must be callable, got {factory!r}")
+        self._make_evader_filter = evader_filter
+        self._make_ball_filter = ball_filter
+        self._identify = identify
+        self.virtual_actions_rad_s = np.asarray(virtual_actions_rad_s, dtype=float)
+        self.shot_speed_mps = float(shot_speed_mps)
+        self._evader = self._ball = None
+        self._evader_mean = self._ball_mean = None
+        self._had_ball = None
+
+    def reset(self):
+        """Forgets the track: the next `update` must be a game's first."""
+        self._evader = self._ball = None
+        self._had_ball = None
+
+    def update(self, observation, first):
+        """The View after this cycle's observation (dict of arrays as the task gives);
+        first: True on a game's first step (the filters restart)."""
+        check_observation(observation)
+        z_e = np.asarray(observation["evader_pose"], dtype=float)
+        z_b = np.asarray(observation["ball_position"], dtype=float)[:2]
+        fresh_e = bool(observation["evader_pose_fresh"][0] > 0.5)
+        fresh_b = bool(observation["ball_position_fresh"][0] > 0.5)
+        delay_e = int(round(float(observation["evader_pose_delay"][0])))
+        delay_b = int(round(float(observation["ball_position_delay"][0])))
+        has_ball = bool(observation["evader_has_ball"][0] > 0.5)
+        observed = None
+        if first or self._evader is None:
+            self._evader = self._make_evader_filter()
+            self._ball = self._make_ball_filter()
+            self._evader_mean = _mean(self._evader.reset(z_e, delay_cycles=delay_e),
+                                      np.r_[z_e, scenario.EVADER_SPEED_MPS, 0.0])
+            self._ball_mean = _mean(self._ball.reset(z_b, delay_cycles=delay_b),
+                                    np.r_[z_b, 0.0, 0.0])
+            if not has_ball:
+                self._restart_ball(z_b, delay_b)
+        else:
+            estimate = self._evader.update(z_e if fresh_e else None,
+                                           delay_cycles=delay_e if fresh_e else 0)
+            self._evader_mean = _mean(estimate, self._evader_mean)
+            if self._had_ball and not has_ball:
+                self._restart_ball(z_b, delay_b)
+            else:
+                estimate = self._ball.update(z_b if fresh_b else None,
+                                             delay_cycles=delay_b if fresh_b else 0)
+                self._ball_mean = _mean(estimate, self._ball_mean)
+            if fresh_e:
+                observed = int(self._identify(float(self._evader_mean[4]),
+                                              self.virtual_actions_rad_s))
+        self._had_ball = has_ball
+        return View(self._evader_mean.copy(), self._ball_mean.copy(), observed, delay_e,
+                    has_ball)
+
+    def _restart_ball(self, z_b, delay_b):
+        heading = float(self._evader_mean[2])
+        velocity = self.shot_speed_mps * np.array([np.cos(heading), np.sin(heading)])
+        try:
+            estimate = self._ball.reset(z_b, delay_cycles=delay_b, velocity_mps=velocity)
+        except TypeError:       # a ball filter without a velocity prior
+            estimate = self._ball.reset(z_b, delay_cycles=delay_b)
+        self._ball_mean = _mean(estimate, np.r_[z_b, velocity])
+
+
+def _mean(estimate, fallback):
+    """The estimate's mean as a float array, or `fallback` where the filter gave none (before
+    its first measurement)."""
+    if estimate is None:
+        return np.asarray(fallback, dtype=float)
+    mean = np.asarray(estimate.mean, dtype=float).ravel()
+    if mean.size != np.size(fallback):
+        raise ValueError(f"a filter gave a mean of {mean.size} numbers, expected "
+                         f"{np.size(fallback)}")
+    return mean
+
+
+class Decision(typing.NamedTuple):
+    """What a pursuer did this cycle, for the trajectory: the index of P's action (-1 for a
+    continuous steering law), its omega (rad/s), the situation (-1 where none: after a shot or
+    for a policy without situations), the observed virtual action (-1 where none) and the
+    value of the chosen plan (NaN where none)."""
+
+    action: int
+    omega_rad_s: float
+    situation: int
+    observed_action: int
+    value: float
+
+
+class ObservingPursuer:
+    """The part every pursuer shares: run the Observer on each TimeStep (restarting it on a
+    game's first step) and turn a yaw rate into P's wheel angular velocities at P's constant
+    speed, inside the wheels' limits."""
+
+    name = "pursuer"
+
+    def __init__(self, evader_filter=default_evader_filter, ball_filter=default_ball_filter,
+                 identify=default_identify, speed_mps=scenario.PURSUER_SPEED_MPS,
+                 max_omega_rad_s=scenario.PURSUER_MAX_OMEGA_RAD_S):
+        from pursuit_mj import robot     # reads the model; kept out of the evaders' imports
+        self.observer = Observer(evader_filter, ball_filter, identify)
+        self.speed_mps = float(speed_mps)
+        self.max_omega_rad_s = float(max_omega_rad_s)
+        self.geometry = robot.default_geometry("pursuer")
+        self.last_decision = None
+
+    def reset(self):
+        """Start of a game: the filters restart; anything learned is kept."""
+        self.observer.reset()
+        self.last_decision = None
+
+    def observe(self, timestep):
+        """The View of this TimeStep, and P's pose (3,); raises KeyError naming a missing key."""
+        observation = timestep.observation
+        check_observation(observation, who=f"the {self.name} pursuer")
+        first = bool(timestep.first())
+        if first:
+            self._start_game()
+        view = self.observer.update(observation, first)
+        return view, np.asarray(observation["pursuer_pose"], dtype=float)[:3]
+
+    def _start_game(self):
+        """Hook for what a policy clears at a game's first step."""
+
+    def wheels(self, omega_rad_s):
+        """(2,) wheel angular velocities (left, right) in rad/s for P's constant speed and
+        omega_rad_s clipped to P's limit; inside +-max wheel speed."""
+        omega = float(np.clip(omega_rad_s, -self.max_omega_rad_s, self.max_omega_rad_s))
+        left, right = self.geometry.wheel_speeds(self.speed_mps, omega)
+        limit = self.geometry.max_wheel_speed_rad_s
+        return np.clip(np.array([left, right], dtype=float), -limit, limit)

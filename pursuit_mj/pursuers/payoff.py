@@ -1,0 +1,158 @@
+"""Payoff evaluation (paper, section 2.1): the features, the single payoff, the expected payoff.
+
+- d1 (`d1_intercept`): P to the intercepting point, the centre of E's capture zone;
+- d2 (`d2_shooting_line`): P to E's possible shooting line, from E's ball to the goal's centre;
+- the single payoff J = w1 exp(-d1 / k) + w2 exp(-d2 / k) (Eq. 6 and 11; the paper's w = 0.5,
+  0.5 and k = 10 m), which P maximises;
+- the expected payoff sum_j p(u_j) J(w_i, u_j) over E's virtual actions (Eq. 7).
+
+The features are `pursuit_mj.features`' own. `Payoff.outer` works out the same J for every pair
+of P's and E's predicted states at once, arranged for speed (one small matrix product gives d1^2,
+the position along the shooting line and the distance across it); tests hold it to the features.
+"""
+
+import math
+import typing
+
+import numpy as np
+
+from pursuit_mj import features, scenario
+
+d1_intercept = features.d1_intercept
+d2_shooting_line = features.d2_shooting_line
+
+
+class Targets(typing.NamedTuple):
+    """What P aims at in each of N predicted states of E: the intercepting point (the capture
+    zone's centre) and E's ball, each (N, 2) in metres."""
+
+    intercept_xy: np.ndarray
+    ball_xy: np.ndarray
+
+
+def evader_targets(states, front_face_m, dribbler_offset_m):
+    """Targets of a dribbling E at states (N, 3) (x m, y m, theta rad): the zone starts at E's
+    front face, front_face_m ahead; the ball sits dribbler_offset_m ahead of E's centre."""
+    x, y, t = states[:, 0], states[:, 1], states[:, 2]
+    ix, iy = features.intercept_point(x, y, t, front_face_m)
+    c, s = np.cos(t), np.sin(t)
+    return Targets(np.stack([ix, iy], axis=1),
+                   np.stack([x + dribbler_offset_m * c, y + dribbler_offset_m * s], axis=1))
+
+
+def ball_targets(states):
+    """Targets of a shot ball at states (N, 3) (x m, y m, direction of travel rad): the zone
+    starts at the ball's centre and reaches along its velocity."""
+    x, y, t = states[:, 0], states[:, 1], states[:, 2]
+    ix, iy = features.intercept_point(x, y, t, 0.0)
+    return Targets(np.stack([ix, iy], axis=1), states[:, :2].copy())
+
+
+def expected_payoff(payoffs, probabilities):
+    """Eq. 7: sum_j p_j J_ij over E's actions j (the last axis), for each of P's actions."""
+    return np.asarray(payoffs) @ np.asarray(probabilities)
+
+
+class Prepared(typing.NamedTuple):
+    """Targets arranged for `Payoff.outer_parts`: K (3, 4, N) and the half lengths h (N,) of the
+    shooting lines, all in units of the scale k, relative to an origin."""
+
+    matrices: np.ndarray
+    half_length: np.ndarray
+
+
+class Payoff:
+    """The single payoff with its weights (w1 for d1, w2 for d2) and scale k (m) as parameters."""
+
+    def __init__(self, weights=features.PAPER_WEIGHTS, scale_m=features.PAPER_SCALE_M):
+        weights = tuple(weights)
+        if len(weights) != 2 or not all(_finite_number(w) for w in weights):
+            raise ValueError(f"weights must be two finite numbers (for d1 and d2), got {weights!r}")
+        if not (_finite_number(scale_m) and scale_m > 0.0):
+            raise ValueError(f"scale_m must be a finite number > 0 (metres), got {scale_m!r}")
+        self.weights = tuple(float(w) for w in weights)
+        self.scale_m = float(scale_m)
+
+    def __repr__(self):
+        return f"Payoff(weights={self.weights}, scale_m={self.scale_m})"
+
+    def single(self, px, py, targets):
+        """J for P at (px, py) against E's targets, elementwise (broadcasts), from the features."""
+        i, b = np.asarray(targets.intercept_xy), np.asarray(targets.ball_xy)
+        d1 = np.hypot(px - i[..., 0], py - i[..., 1])     # = features.d1_intercept
+        d2 = features.d2_shooting_line(px, py, b[..., 0], b[..., 1])
+        return features.single_payoff(d1, d2, self.weights, self.scale_m)
+
+    def prepare(self, targets, origin, dtype=np.float64):
+        """Targets arranged for `outer_parts`, relative to origin (x, y) m, in `dtype`."""
+        inv = 1.0 / self.scale_m
+        origin = np.asarray(origin, dtype=float)
+        goal = (np.asarray(scenario.GOAL_CENTRE_XY_M) - origin) * inv
+        return self.prepare_scaled((targets.intercept_xy - origin) * inv,
+                                   (targets.ball_xy - origin) * inv, goal, dtype)
+
+    @staticmethod
+    def prepare_scaled(intercept, ball, goal, dtype=np.float64):
+        """`prepare` from points already relative to the origin and divided by k: intercept and
+        ball (N, 2), goal (2,)."""
+        u = goal - ball
+        length = np.hypot(u[:, 0], u[:, 1])
+        half = 0.5 * length
+        zero = length == 0.0
+        if zero.any():
+            # A ball on the goal's centre: the segment is a point; any unit direction with
+            # h = 0 then gives the distance to that point.
+            u[zero] = (1.0, 0.0)
+            length = np.where(zero, 1.0, length)
+        u /= length[:, None]
+        m = np.zeros((3, 4, len(ball)), dtype=dtype)
+        # Rows multiply P's (x, y, x^2 + y^2, 1): d1^2, the position along the shooting line
+        # from its midpoint, and the distance across it.
+        m[0, :2] = -2.0 * intercept.T
+        m[0, 2] = 1.0
+        m[0, 3] = np.einsum("ij,ij->i", intercept, intercept)
+        m[1, :2] = u.T
+        m[1, 3] = -np.einsum("ij,ij->i", ball, u) - half
+        m[2, 0] = -u[:, 1]
+        m[2, 1] = u[:, 0]
+        m[2, 3] = ball[:, 0] * u[:, 1] - ball[:, 1] * u[:, 0]
+        return Prepared(m, half.astype(dtype))
+
+    def p_matrix(self, p_xy, origin, dtype=np.float64):
+        """P's points (A, 2) m as the rows (x, y, x^2 + y^2, 1) in units of k about origin."""
+        inv = 1.0 / self.scale_m
+        x = (p_xy[:, 0] - origin[0]) * inv
+        y = (p_xy[:, 1] - origin[1]) * inv
+        return np.stack([x, y, x * x + y * y, np.ones_like(x)], axis=1).astype(dtype)
+
+    def outer_parts(self, p_rows, prepared):
+        """(2, A, N): exp(-d1 / k) and exp(-d2 / k) for P's rows (from `p_matrix`) against every
+        prepared target. Overwritten in place, so a fresh array each call."""
+        q = np.matmul(p_rows[None, :, :], prepared.matrices)   # (3, A, N): d1^2, along, across
+        d1, along, across = q[0], q[1], q[2]
+        np.abs(d1, out=d1)              # round-off can leave -0.0-ish values near d1 = 0
+        # Beyond either end of the segment the excess |along| - h adds to the distance across.
+        np.abs(along, out=along)
+        along -= prepared.half_length
+        np.maximum(along, 0.0, out=along)
+        along *= along
+        across *= across
+        across += along
+        parts = q[::2]                  # views of d1 and across: (2, A, N)
+        np.sqrt(parts, out=parts)
+        np.negative(parts, out=parts)
+        np.exp(parts, out=parts)
+        return parts
+
+    def outer(self, p_xy, targets, dtype=np.float64):
+        """(A, N) single payoffs J for every P point (A, 2) against every target of `targets`."""
+        origin = (float(p_xy[0, 0]), float(p_xy[0, 1])) if len(p_xy) else (0.0, 0.0)
+        parts = self.outer_parts(self.p_matrix(p_xy, origin, dtype),
+                                 self.prepare(targets, origin, dtype))
+        w1, w2 = self.weights
+        return w1 * parts[0] + w2 * parts[1]
+
+
+def _finite_number(value):
+    return (not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
+            and math.isfinite(value))

@@ -1,0 +1,196 @@
+"""The predictive pursuing policies: the paper's self-adaptive one and its contrasts.
+
+Each cycle: sort the situation, predict, evaluate the payoffs, choose on the decision tree
+(`decision.Planner`), and (self-adaptive ones) count E's observed virtual action in the
+situation of the last cycle (`preference.PreferenceTable`). While the ball is shot, E is the ball
+and nothing is learned.
+
+- `SelfAdaptivePursuer`: the paper's policy (counts from c0, + c per observation).
+- `EqualPreferencePursuer`: the paper's contrast, p held equal for every action and situation.
+- `OraclePursuer`: knows the command E is about to execute (an upper bound): the first step
+  of E's tree is that command, later steps equal preference; a known shot is planned as the ball.
+- `MinimaxPursuer`: assumes E's worst virtual action sequence for P.
+- `DirichletForgettingPursuer`: the self-adaptive policy whose counts decay by gamma per update
+  toward c0, for evaders that change.
+"""
+
+import collections
+import copy
+
+import numpy as np
+
+from pursuit_mj import scenario
+from pursuit_mj.pursuers import decision, observer, payoff, situations
+from pursuit_mj.pursuers.preference import PreferenceTable
+
+_SITUATION_HISTORY = 16     # cycles of situations kept, for delayed measurements
+
+
+class PredictivePursuer(observer.ObservingPursuer):
+    """The shared machinery; the subclasses choose how E's actions are weighted.
+
+    horizon: k steps (1 .. 4) of step_s seconds; search 'exhaustive', 'beam' or 'auto'
+    (exhaustive up to k = 3, beam of beam_width per first action at k = 4); weights (w1, w2)
+    and scale_m k of the single payoff; preferences: a PreferenceTable to start from (else a
+    new one with c0, c and forgetting);
+    partition: any `situations` partition (the paper's 108 by default); evader_filter,
+    ball_filter, identify: see `observer`; dtype: float32 (fast) or float64.
+    """
+
+    name = "predictive"
+    learns = False
+
+    def __init__(self, horizon=1, *, step_s=1.0, search="auto", beam_width=8,
+                 weights=payoff.features.PAPER_WEIGHTS, scale_m=payoff.features.PAPER_SCALE_M,
+                 partition=None, preferences=None, c0=1.0, c=1.0, forgetting=1.0,
+                 evader_filter=observer.default_evader_filter,
+                 ball_filter=observer.default_ball_filter, identify=observer.default_identify,
+                 dtype=np.float32):
+        super().__init__(evader_filter, ball_filter, identify)
+        horizon = decision.check_horizon(horizon)
+        if search == "auto":
+            search = "exhaustive" if horizon <= 3 else "beam"
+        self.partition = situations.check_partition(
+            situations.PaperPartition() if partition is None else partition)
+        self.planner = decision.Planner(horizon, search=search, beam_width=beam_width,
+                                        step_s=step_s, payoff=payoff.Payoff(weights, scale_m),
+                                        partition=self.partition, dtype=dtype)
+        self._preferences = None
+        self.preferences = (PreferenceTable(self.partition.size, scenario.NUM_ACTIONS, c0=c0,
+                                            c=c, forgetting=forgetting)
+                            if preferences is None else preferences)
+        self._history = collections.deque(maxlen=_SITUATION_HISTORY)
+        self._had_ball = False
+
+    @property
+    def horizon(self):
+        return self.planner.horizon
+
+    @property
+    def preferences(self):
+        """The PreferenceTable (situations x virtual actions); assign a loaded one to go on."""
+        return self._preferences
+
+    @preferences.setter
+    def preferences(self, table):
+        if not isinstance(table, PreferenceTable):
+            raise TypeError(f"preferences must be a PreferenceTable, got {type(table).__name__}")
+        expected = (self.partition.size, scenario.NUM_ACTIONS)
+        if table.shape != expected:
+            raise ValueError(f"preferences must have shape {expected} (situations of "
+                             f"{self.partition!r}, virtual actions), got {table.shape}")
+        self._preferences = table
+
+    def __repr__(self):
+        return f"{type(self).__name__}({self.planner!r}, {self.preferences!r})"
+
+    def _start_game(self):
+        self._history.clear()
+        self._had_ball = False
+
+    def reset(self):
+        super().reset()
+        self._start_game()
+
+    def __call__(self, timestep):
+        """P's wheel angular velocities (2,) rad/s for this TimeStep."""
+        view, pose = self.observe(timestep)
+        situation, observed = -1, -1
+        if view.has_ball:
+            situation = situations.situation_of(self.partition, pose, view.evader)
+            if view.observed_action is not None and self._had_ball:
+                observed = view.observed_action
+                back = 1 + view.delay_cycles     # the cycle whose motion this measurement shows
+                if self.learns and len(self._history) >= back:
+                    self._preferences.update(self._history[-back], observed)
+            self._history.append(situation)
+            plan = self.decide(pose, view)
+        else:
+            self._history.clear()
+            plan = self.planner.plan_ball(pose, view.ball)
+        self._had_ball = view.has_ball
+        self.last_decision = observer.Decision(plan.action, plan.omega_rad_s, situation,
+                                               observed, plan.value)
+        return self.wheels(plan.omega_rad_s)
+
+    def decide(self, pursuer_pose, view):
+        """The Plan against a dribbling E, P at pursuer_pose, from P's View of E."""
+        return self.planner.plan(pursuer_pose, view.evader[:3], self._preferences.probabilities())
+
+
+class SelfAdaptivePursuer(PredictivePursuer):
+    """The paper's self-adaptive predictive pursuing policy (c0 and c of Eqs. 8-10)."""
+
+    name = "self_adaptive"
+    learns = True
+
+    def __init__(self, horizon=1, *, c0=1.0, c=1.0, **kwargs):
+        super().__init__(horizon, c0=c0, c=c, **kwargs)
+
+
+class DirichletForgettingPursuer(PredictivePursuer):
+    """Self-adaptive with counts that decay by gamma (0 < gamma <= 1) at each update of a
+    situation, toward c0: about 1 / (1 - gamma) recent observations per situation count."""
+
+    name = "dirichlet_forgetting"
+    learns = True
+
+    def __init__(self, horizon=1, *, gamma=0.98, c0=1.0, c=1.0, **kwargs):
+        if isinstance(gamma, bool) or not isinstance(gamma, (int, float)) or not (
+                0.0 < gamma <= 1.0):
+            raise ValueError(f"gamma must be a number in (0, 1], got {gamma!r}")
+        super().__init__(horizon, c0=c0, c=c, forgetting=gamma, **kwargs)
+
+
+class EqualPreferencePursuer(PredictivePursuer):
+    """The paper's contrast: the same predictor with p(u) equal for every action and situation
+    (its table stays at c0)."""
+
+    name = "equal_preference"
+
+    def decide(self, pursuer_pose, view):
+        return self.planner.plan(pursuer_pose, view.evader[:3], None)
+
+
+class MinimaxPursuer(PredictivePursuer):
+    """Assumes E plays the virtual action sequence worst for P."""
+
+    name = "minimax"
+
+    def decide(self, pursuer_pose, view):
+        return self.planner.plan(pursuer_pose, view.evader[:3], None, aggregate="minimax")
+
+
+class OraclePursuer(PredictivePursuer):
+    """Knows the command E is about to execute: it asks a copy of the task's evader, on the
+    true state, what it will command this cycle (the copy keeps the real one's random state
+    untouched). An upper bound for the learners, not a fair player."""
+
+    name = "oracle"
+
+    def __init__(self, env, horizon=1, **kwargs):
+        task = getattr(env, "task", None)
+        if task is None or not hasattr(task, "evader") or not hasattr(task, "game_state"):
+            raise TypeError(f"env must be an intercept environment (env.task.evader and "
+                            f"env.task.game_state), got {env!r}")
+        super().__init__(horizon, **kwargs)
+        self.env = env
+        self.last_command = None
+
+    def next_command(self):
+        """The EvaderCommand E will execute this cycle."""
+        task = self.env.task
+        state = task.game_state(self.env.physics)
+        return copy.deepcopy(task.evader)(state)
+
+    def decide(self, pursuer_pose, view):
+        command = self.next_command()
+        self.last_command = command
+        if command.shoot:
+            heading = float(view.evader[2])
+            ball = np.r_[view.ball[:2],
+                         scenario.SHOT_SPEED_MPS * np.array([np.cos(heading), np.sin(heading)])]
+            return self.planner.plan_ball(pursuer_pose, ball)
+        omega = float(np.clip(command.omega, -scenario.EVADER_MAX_OMEGA_RAD_S,
+                              scenario.EVADER_MAX_OMEGA_RAD_S))
+        return self.planner.plan(pursuer_pose, view.evader[:3], None, evader_first_omega=omega)
