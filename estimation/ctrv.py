@@ -27,14 +27,15 @@ H = np.hstack([np.eye(MEASUREMENT_DIM), np.zeros((MEASUREMENT_DIM, 2))])
 def wrap_angle(angle_rad):
     """Gives the angle(s) wrapped to [-pi, pi), in rad (scalar or array, same shape)."""
     if np.ndim(angle_rad) == 0:
-        return _wrap_scalar(float(angle_rad))
+        return wrap_scalar(float(angle_rad))
     wrapped = np.mod(np.asarray(angle_rad, dtype=float) + math.pi, _TWO_PI) - math.pi
     # mod can round up to exactly 2 pi for tiny negative inputs; keep the interval half-open.
     wrapped = np.where(wrapped >= math.pi, wrapped - _TWO_PI, wrapped)
     return wrapped if wrapped.ndim else float(wrapped)
 
 
-def _wrap_scalar(a):
+def wrap_scalar(a):
+    """wrap_angle for one float, in plain arithmetic (the hot paths call it every cycle)."""
     a = (a + math.pi) % _TWO_PI - math.pi
     return a - _TWO_PI if a >= math.pi else a
 
@@ -58,7 +59,7 @@ def fx(x, dt):
         mid = th + 0.5 * w * dt
         px += v * dt * math.cos(mid)
         py += v * dt * math.sin(mid)
-    return np.array([px, py, _wrap_scalar(th1), v, w])
+    return np.array([px, py, wrap_scalar(th1), v, w])
 
 
 def jacobian_fx(x, dt):
@@ -126,7 +127,7 @@ def process_noise(x, dt, sigma_accel_mps2, sigma_turn_accel_rad_s2):
 
 def _wrap_heading_in_place(v):
     if v.ndim == 1:
-        v[THETA] = _wrap_scalar(float(v[THETA]))   # the fast path: filters call this per sigma point
+        v[THETA] = wrap_scalar(float(v[THETA]))   # the fast path: filters call this per sigma point
     else:
         v[THETA] = wrap_angle(v[THETA])
 

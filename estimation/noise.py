@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from estimation.ctrv import wrap_angle
+from estimation.ctrv import wrap_scalar, wrap_angle
 
 POSE_DIM = 3
 
@@ -90,8 +90,15 @@ class NoiseModel:
         """Gives the Measurement delivered this cycle for true_pose (3,), or None."""
         if isinstance(true_pose, Measurement) or true_pose is None:
             return self.apply(true_pose)
-        pose = check_pose("true_pose", true_pose)
-        pose[2] = wrap_angle(pose[2])
+        if type(true_pose) is np.ndarray and true_pose.shape == (POSE_DIM,):
+            # The task's call, every cycle: the same checks as check_pose, on three floats.
+            x, y, theta = true_pose.tolist()
+            if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
+                raise ValueError(f"true_pose must be finite, got {true_pose}")
+            pose = np.array([x, y, wrap_scalar(theta)])
+        else:
+            pose = check_pose("true_pose", true_pose)
+            pose[2] = wrap_angle(pose[2])
         return self.apply(Measurement(pose, 0))
 
     def apply(self, m):
@@ -133,7 +140,7 @@ class GaussianPose(NoiseModel):
         if m is None:
             return None
         z = m.z + e
-        z[2] = wrap_angle(z[2])
+        z[2] = wrap_scalar(float(z[2]))
         return Measurement(z, m.delay_cycles)
 
     def covariance(self):

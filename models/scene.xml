@@ -51,6 +51,16 @@
     <connect name="dribble" site1="evader_dribbler" site2="ball_centre" active="false"/>
   </equality>
 
+  <sensor>
+    <!-- What the game's judge asks every cycle, computed inside mj_step: does P touch the ball,
+         does P touch E (a push)? "found" is the number of such contacts. -->
+    <contact name="pursuer_ball_contact" subtree1="pursuer" geom2="ball" data="found"/>
+    <contact name="pursuer_evader_contact" subtree1="pursuer" subtree2="evader" data="found"/>
+    <!-- The ball's contacts of any kind (the floor's is one): the rolling resistance is updated
+         every physics step while the ball touches anything else. -->
+    <contact name="ball_contact" geom1="ball" data="found"/>
+  </sensor>
+
   <keyframe>
     <!-- The paper's start: P at (7.5, 2.5, pi), E at (5, 2.5, 0) with the ball at its dribbler. -->
     <key name="home" qpos="5.3645 2.5 0.11 1 0 0 0  7.5 2.5 0 0 0 0 1  0 0  5 2.5 0 1 0 0 0  0 0"/>

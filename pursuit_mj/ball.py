@@ -16,6 +16,10 @@ import numpy as np
 from pursuit_mj import scenario
 
 FADE_SPEED_MPS = 0.05
+# The force is recomputed every HOLD_STEPS physics steps while the ball is fast enough that its
+# direction and the force's cannot change meaningfully in between (straight rolling: it does not
+# change at all), and every step near the stop and in contact with anything but the floor.
+HOLD_STEPS = 5
 
 
 class RollingResistance:
@@ -38,17 +42,25 @@ class RollingResistance:
         self.dof = int(model.jnt_dofadr[model.body_jntadr[body_id]])
 
     def apply(self, data):
-        """Sets the ball's applied force (world frame, N) for the next physics step."""
+        """Sets the ball's applied force (world frame, N) for the next physics step; returns
+        the ball's horizontal speed in m/s."""
         vx = data.qvel[self.dof]
         vy = data.qvel[self.dof + 1]
         speed = math.hypot(vx, vy)
         force = data.xfrc_applied[self.body_id]
         if speed == 0.0:
             force[0] = force[1] = 0.0
-            return
+            return speed
         scale = self.force_n * min(1.0, speed / self.fade_speed_mps) / speed
         force[0] = -scale * vx
         force[1] = -scale * vy
+        return speed
+
+    def hold_steps(self, speed_mps, timestep_s, touching):
+        """How many physics steps the force just set may be held: HOLD_STEPS while the ball
+        rolls freely well above the fade speed, else 1."""
+        margin = self.fade_speed_mps + 2.0 * self.deceleration_mps2 * HOLD_STEPS * timestep_s
+        return 1 if touching or speed_mps < margin else HOLD_STEPS
 
     def clear(self, data):
         data.xfrc_applied[self.body_id, :] = 0.0

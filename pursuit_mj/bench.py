@@ -59,19 +59,87 @@ def physics_rtf(quick=False):
 
 
 def env_step_ratio(quick=False):
-    """Time of one env.step over the bare mj_step calls it makes, measured alternately on the
-    same env so that machine noise hits both alike."""
-    env = _cruising_env()
+    """Time of env.step over the bare mj_step calls it makes, in real games (the rule-based
+    evader, the default noise, P's wheels from a fixed pursuit law): each cycle's state is copied
+    before the step, and the same physics steps are then timed bare from that copy."""
+    from pursuit_mj import pursuers, suite
+
+    env = suite.load("intercept", "dribble", task_kwargs={"random": 0, "start_angle": 0.6})
     model, data = env.physics.model.ptr, env.physics.data.ptr
+    bare = mujoco.MjData(model)
     substeps = int(round(env.control_timestep() / model.opt.timestep))
-    action = np.zeros(2)
-    n = 20 if quick else 200
-    ratios = []
-    for _ in range(3 if quick else 9):
-        env_s = _median_time(lambda: [env.step(action) for _ in range(n)], 1)
-        bare_s = _median_time(lambda: [mujoco.mj_step(model, data, substeps) for _ in range(n)], 1)
-        ratios.append(env_s / bare_s)
-    return statistics.median(ratios)
+    pursuer = pursuers.make("pure_pursuit")
+    env_s = bare_s = 0.0
+    cycles = 0
+    for game in range(3 if quick else 40):
+        env.task.seed(game)
+        timestep = env.reset()
+        pursuer.reset()
+        while not timestep.last():
+            action = pursuer(timestep)
+            mujoco.mj_copyData(bare, model, data)
+            started = time.perf_counter()
+            timestep = env.step(action)
+            env_s += time.perf_counter() - started
+            bare.ctrl[:] = data.ctrl
+            started = time.perf_counter()
+            mujoco.mj_step(model, bare, substeps)
+            bare_s += time.perf_counter() - started
+            cycles += 1
+    return env_s / bare_s
+
+
+def closed_loop_rtf(quick=False):
+    """Simulated seconds per wall second of whole games: the task, the rule-based evader, the
+    default noise, a CTRV UKF and self_adaptive with k = 1, over the Table 1 start angles."""
+    from estimation import filters, noise
+    from pursuit_mj import game, pursuers, suite
+
+    def ukf():
+        return filters.make("ctrv_ukf", dt=scenario.CONTROL_PERIOD_S,
+                            measurement_noise=noise.GaussianPose(
+                                scenario.OBSERVATION_SIGMA_XY_M,
+                                scenario.OBSERVATION_SIGMA_THETA_RAD))
+
+    angles = scenario.TABLE1_START_ANGLES_RAD[::5] if quick else scenario.TABLE1_START_ANGLES_RAD
+    envs = [suite.load("intercept", "dribble", task_kwargs={"start_angle": a}) for a in angles]
+    pursuer = pursuers.make("self_adaptive", horizon=1, evader_filter=ukf)
+    simulated = wall = 0.0
+    for round_ in range(1 if quick else 5):
+        for env in envs:
+            env.task.seed(round_)
+            started = time.perf_counter()
+            result = game.run_game(env, pursuer)
+            wall += time.perf_counter() - started
+            simulated += result.duration
+    return simulated / wall
+
+
+def decision_ms(quick=False):
+    """One self_adaptive decision at each horizon (k = 4 with the pruned search), ms."""
+    from pursuit_mj.pursuers import timing
+
+    repeats = {1: 20, 2: 5, 3: 2, 4: 1} if quick else {1: 2000, 2: 300, 3: 30, 4: 10}
+    return {str(k): timing.decision_ms(k, repeats=repeats[k]) for k in (1, 2, 3, 4)}
+
+
+def table1_s(quick=False):
+    """Wall time of the whole Table 1 (10 angles x 50 games x 2 pursuers) with 2 workers, s."""
+    import tempfile
+
+    from pursuit_mj import table1
+
+    config = table1.Table1Config(angles=(0.0, 1.0), games=2) if quick else table1.Table1Config()
+    with tempfile.TemporaryDirectory() as out:
+        _, seconds = table1.run(config, out, workers=2, progress=False)
+    return seconds
+
+
+def study_scaling(quick=False):
+    """Games per second of a small noise study with 2 workers over 1."""
+    from pursuit_mj.study import bench as study_bench
+
+    return study_bench.study_scaling(quick=quick)
 
 
 def render_fps(quick=False):
@@ -93,9 +161,19 @@ def filter_update_ms(quick=False):
 MEASUREMENTS = {
     "physics_rtf": physics_rtf,
     "env_step_ratio": env_step_ratio,
+    "closed_loop_rtf": closed_loop_rtf,
+    "decision_ms": decision_ms,
     "filter_update_ms": filter_update_ms,
     "render_fps": render_fps,
+    "table1_s": table1_s,
+    "study_scaling": study_scaling,
 }
+# The issues' targets: (key, bound, "<=" or ">="), checked by the benchmark, never by a test.
+TARGETS = (("closed_loop_fraction", 0.5, ">="), ("env_step_ratio", 1.2, "<="),
+           ("decision_ms.1", 0.1, "<="), ("decision_ms.2", 1.0, "<="),
+           ("decision_ms.3", 10.0, "<="), ("decision_ms.4", 100.0, "<="),
+           ("filter_update_ms", 0.3, "<="), ("table1_s", 60.0, "<="),
+           ("study_scaling", 1.8, ">="), ("render_fps", 60.0, ">="))
 
 
 def run(quick=False, only=None):
@@ -116,6 +194,11 @@ def run(quick=False, only=None):
         else:
             results["closed_loop_fraction"] = None
             notes["closed_loop_fraction"] = "needs physics_rtf and closed_loop_rtf"
+    if (os.cpu_count() or 1) < 2:
+        for key in ("table1_s", "study_scaling"):
+            if key in results:
+                results[key] = None
+                notes[key] = "needs 2 cores; this machine has 1"
     results["notes"] = notes
     results["cpu_count"] = os.cpu_count()
     results["quick"] = quick
@@ -123,4 +206,43 @@ def run(quick=False, only=None):
 
 
 def to_json(results):
-    return json.dumps(results, indent=2, sort_keys=True, allow_nan=False)
+    """One JSON object; a figure that came out NaN or infinite is null."""
+    def clean(value):
+        if isinstance(value, dict):
+            return {k: clean(v) for k, v in value.items()}
+        if isinstance(value, float) and not np.isfinite(value):
+            return None
+        return value
+
+    return json.dumps(clean(results), indent=2, sort_keys=True, allow_nan=False)
+
+
+def _lookup(results, dotted):
+    value = results
+    for part in dotted.split("."):
+        value = value.get(part) if isinstance(value, dict) else None
+    return value
+
+
+def table(results):
+    """The figures as a text table, each beside its target and whether it is met."""
+    lines = [f"{'figure':24} {'measured':>12} {'target':>10}  met"]
+    flat = []
+    for key, value in results.items():
+        if key in ("notes", "cpu_count", "quick"):
+            continue
+        if isinstance(value, dict):
+            flat += [(f"{key}.{k}", v) for k, v in value.items()]
+        else:
+            flat.append((key, value))
+    targets = {key: (bound, op) for key, bound, op in TARGETS}
+    for key, value in flat:
+        bound, op = targets.get(key, (None, None))
+        shown = "null" if value is None else f"{value:12.4g}"
+        target = "" if bound is None else f"{op} {bound:g}"
+        met = "" if bound is None or value is None else (
+            "yes" if (value <= bound if op == "<=" else value >= bound) else "NO")
+        lines.append(f"{key:24} {shown:>12} {target:>10}  {met}")
+    for key, why in results.get("notes", {}).items():
+        lines.append(f"note: {key}: {why}")
+    return "\n".join(lines)

@@ -6,11 +6,13 @@ import numpy as np
 
 from pursuit_mj import intercept
 
+_NAN5 = np.full(5, np.nan)
+_NAN55 = np.full((5, 5), np.nan)
 # Trajectory keys, one row per control cycle (at P's decision).
 TRAJECTORY_KEYS = ("time", "pursuer_pose", "evader_pose", "evader_velocity", "ball",
-                   "evader_has_ball",
-                   "evader_measured", "wheels", "action", "omega", "observed_action",
-                   "situation", "evader_omega", "evader_shoot")
+                   "evader_has_ball", "evader_measured", "filter_mean", "filter_cov", "wheels",
+                   "action", "omega", "observed_action", "situation", "evader_omega",
+                   "evader_shoot", "contact")
 
 
 @dataclasses.dataclass
@@ -26,7 +28,11 @@ class GameResult:
       wheels (P's command, rad/s); action (index of P's action, -1 for a steering law);
       omega (P's chosen yaw rate, rad/s); observed_action (virtual action P observed, -1 if
       none); situation (P's situation, -1 if none); evader_omega, evader_shoot (the command E
-      executed in that cycle).
+      executed in that cycle); filter_mean (5,) and filter_cov (5, 5), P's estimate of E's
+      x, y, theta, v, omega (NaN for a pursuer without a filter); contact (P's and E's bodies
+      touch at the end of that cycle: E is being pushed).
+    An observation reflects the cycle before it: observed_action[i + 1] is what P made of the
+    command evader_omega[i].
     """
 
     outcome: str
@@ -54,6 +60,9 @@ def run_game(env, pursuer, reset_pursuer=True):
         rows["ball"].append(physics.ball_state())
         rows["evader_has_ball"].append(bool(observation["evader_has_ball"][0] > 0.5))
         rows["evader_measured"].append(np.asarray(observation["evader_pose"], dtype=float))
+        estimate = getattr(getattr(pursuer, "observer", None), "evader_estimate", None)
+        rows["filter_mean"].append(_NAN5 if estimate is None else np.ravel(estimate.mean))
+        rows["filter_cov"].append(_NAN55 if estimate is None else np.asarray(estimate.cov))
         rows["wheels"].append(wheels)
         rows["action"].append(decision.action if decision else -1)
         rows["omega"].append(decision.omega_rad_s if decision else np.nan)
@@ -63,6 +72,7 @@ def run_game(env, pursuer, reset_pursuer=True):
         command = task.evader_command
         rows["evader_omega"].append(command.omega if command is not None else np.nan)
         rows["evader_shoot"].append(bool(command.shoot) if command is not None else False)
+        rows["contact"].append(physics.robots_touching())
     outcome = task.outcome or "timeout"
     trajectory = {key: _array(key, values) for key, values in rows.items()}
     return GameResult(outcome, outcome in intercept.PURSUER_WINS, float(physics.data.time),
@@ -72,10 +82,12 @@ def run_game(env, pursuer, reset_pursuer=True):
 def _array(key, values):
     if key in ("action", "observed_action", "situation"):
         return np.asarray(values, dtype=np.int64)
-    if key in ("evader_has_ball", "evader_shoot"):
+    if key in ("evader_has_ball", "evader_shoot", "contact"):
         return np.asarray(values, dtype=bool)
     width = {"pursuer_pose": 3, "evader_pose": 3, "evader_velocity": 2, "evader_measured": 3,
-             "ball": 4, "wheels": 2}
+             "ball": 4, "wheels": 2, "filter_mean": 5}
+    if key == "filter_cov":
+        return np.asarray(values, dtype=float).reshape(-1, 5, 5)
     if key in width:
         return np.asarray(values, dtype=float).reshape(-1, width[key])
     return np.asarray(values, dtype=float)

@@ -131,6 +131,13 @@ class Intercept(base.Task):
 
     # Episode --------------------------------------------------------------------------------
 
+    def seed(self, random):
+        """Reseeds the task (a seed or a numpy RandomState), as a new task with that `random`
+        would be: the next episode's start, noise and evader draws follow from it alone. Lets one
+        environment (one compiled model) play a chain of games with seeds of their own."""
+        self._random = random if isinstance(random, np.random.RandomState) else \
+            np.random.RandomState(random)
+
     def initialize_episode(self, physics):
         evader_seed, evader_noise_seed, ball_noise_seed = self.random.randint(2**31 - 1, size=3)
         if self.start == "random":
@@ -251,8 +258,8 @@ class Intercept(base.Task):
         ball = BallState(*physics.ball_state())
         return GameState(
             time=physics.time(),
-            pursuer=RobotState(*physics.pose("pursuer"), *physics.body_velocity("pursuer")),
-            evader=RobotState(*physics.pose("evader"), *physics.body_velocity("evader")),
+            pursuer=RobotState(*physics.robot_state("pursuer")),
+            evader=RobotState(*physics.robot_state("evader")),
             ball=ball, evader_has_ball=physics.dribbling)
 
     def get_observation(self, physics):

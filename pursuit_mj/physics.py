@@ -48,8 +48,10 @@ class Physics(dm_mujoco.Physics):
         # several times per control cycle, and the named wrapper's attribute access is slow.
         self._qpos = data.ptr.qpos
         self._qvel = data.ptr.qvel
-        self._pursuer_geom = np.zeros(model.ngeom, dtype=bool)
-        self._pursuer_geom[self._robots["pursuer"].geoms] = True
+        self._sensordata = data.ptr.sensordata
+        self._pursuer_ball_sensor = int(model.sensor_adr[model.sensor("pursuer_ball_contact").id])
+        self._robots_sensor = int(model.sensor_adr[model.sensor("pursuer_evader_contact").id])
+        self._ball_touch_sensor = int(model.sensor_adr[model.sensor("ball_contact").id])
 
     def set_ball_deceleration(self, deceleration_mps2):
         """Sets the free ball's rolling deceleration in m/s^2 (the paper's 2 by default)."""
@@ -70,12 +72,21 @@ class Physics(dm_mujoco.Physics):
                 if observer is None:
                     mujoco.mj_step(model, data, nstep)
                     return
-            for _ in range(nstep):
-                if not held:
-                    self._resistance.apply(data)
-                mujoco.mj_step(model, data)
-                if observer is not None:
+            if observer is not None:
+                for _ in range(nstep):
+                    if not held:
+                        self._resistance.apply(data)
+                    mujoco.mj_step(model, data)
                     observer(self)
+                return
+            timestep = model.opt.timestep
+            remaining = nstep
+            while remaining > 0:
+                speed = self._resistance.apply(data)
+                steps = min(remaining, self._resistance.hold_steps(
+                    speed, timestep, self._sensordata[self._ball_touch_sensor] > 1.0))
+                mujoco.mj_step(model, data, steps)
+                remaining -= steps
 
     # Read-outs ------------------------------------------------------------------------------
 
@@ -94,6 +105,15 @@ class Physics(dm_mujoco.Physics):
         _, _, theta = self.pose(name)
         vx, vy, _, _, _, wz = self._qvel[index.dof:index.dof + 6]
         return float(vx * math.cos(theta) + vy * math.sin(theta)), float(wz)
+
+    def robot_state(self, name):
+        """(x, y, theta, v, omega) of robot `name` in one read: pose and body velocity."""
+        index = self._robot(name)
+        q, d = index.qpos, index.dof
+        x, y, _, w, qx, qy, qz = self._qpos[q:q + 7].tolist()
+        vx, vy, _, _, _, wz = self._qvel[d:d + 6].tolist()
+        theta = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        return x, y, theta, vx * math.cos(theta) + vy * math.sin(theta), wz
 
     def ball_state(self):
         """(x m, y m, vx m/s, vy m/s) of the ball's centre."""
@@ -123,14 +143,16 @@ class Physics(dm_mujoco.Physics):
 
     def touching_ball(self, name):
         """True if any geom of robot `name` is in contact with the ball."""
+        if name == "pursuer":  # the game asks this every cycle: the scene's contact sensor
+            return self._sensordata[self._pursuer_ball_sensor] > 0.0
         data = self.data.ptr
-        if data.ncon == 0:
-            return False
         pairs = data.contact.geom[:data.ncon]
         with_ball = pairs[(pairs == self._ball_geom).any(axis=1)]
-        if name == "pursuer":  # the game asks this every cycle: a lookup table
-            return bool(self._pursuer_geom[with_ball].any())
         return bool(np.isin(with_ball, self._robot(name).geoms).any())
+
+    def robots_touching(self):
+        """True if any geom of P is in contact with any geom of E (a push, not a capture)."""
+        return self._sensordata[self._robots_sensor] > 0.0
 
     # Wheels ---------------------------------------------------------------------------------
 

@@ -100,10 +100,11 @@ def run_chain(config, angle_index, pursuer_name):
     angle = config.angles[angle_index]
     pursuer = make_pursuer(pursuer_name, config.horizon)
     rows, kept = [], {}
+    env = suite.load("intercept", "dribble", task_kwargs={
+        "start_angle": angle, "observation_noise": _noise(config)})
     for index in range(config.games):
         seed = game_seed(config.seed, angle_index, index)
-        env = suite.load("intercept", "dribble", task_kwargs={
-            "start_angle": angle, "random": seed, "observation_noise": _noise(config)})
+        env.task.seed(seed)  # one compiled model per chain; each game from its own seed
         result = game.run_game(env, pursuer)
         rows.append({"angle_rad": angle, "pursuer": pursuer_name, "game": index + 1,
                      "outcome": result.outcome, "pursuer_won": int(result.pursuer_won),

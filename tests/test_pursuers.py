@@ -231,10 +231,10 @@ def test_proportional_navigation_by_hand():
         classic.ProportionalNavigation(navigation_constant=-3.0, **FAST)
 
 
-def test_default_filters_are_estimations_ctrv_ukf():
+def test_default_filters_are_estimations_ctrv_imm():
     pursuer = pursuers.make("self_adaptive")
     pursuer(dm_env.restart(observation()))
-    assert type(pursuer.observer._evader).__name__ == "CtrvUKF"
+    assert type(pursuer.observer._evader).__name__ == "CtrvIMM"
     assert isinstance(pursuer, predictive.SelfAdaptivePursuer)
 
 

@@ -163,3 +163,20 @@ class TestBadInput:
         env.reset()
         with pytest.raises((TypeError, ValueError), match=match):
             env.step(np.zeros(2))
+
+
+def test_reseeding_an_environment_replays_a_fresh_one_to_the_last_bit():
+    def play(env):
+        timestep, rows = env.reset(), []
+        act = _policy(env.action_spec(), 5)
+        while not timestep.last():
+            timestep = env.step(act())
+            rows.append(np.concatenate([np.concatenate(list(timestep.observation.values())),
+                                        env.physics.data.qpos]))
+        return np.array(rows)
+
+    fresh = play(suite.load("intercept", "random", task_kwargs={"random": 11}))
+    reused = suite.load("intercept", "random", task_kwargs={"random": 3})
+    play(reused)  # another game first
+    reused.task.seed(11)
+    np.testing.assert_array_equal(play(reused), fresh)

@@ -17,7 +17,6 @@ E always drives at its constant speed.
 
 import math
 
-import numpy as np
 
 from pursuit_mj import pitch, robot, scenario
 from pursuit_mj.game_state import EvaderCommand
@@ -71,7 +70,7 @@ class RuleBasedEvader:
             return EvaderCommand(self.speed_mps, self._avoid_turn(e, bearing_to_p))
         self.last_rule = "dribble"
         error = _bearing(e, *scenario.GOAL_CENTRE_XY_M)
-        omega = float(np.clip(self.steer_gain * error, -self.max_omega_rad_s, self.max_omega_rad_s))
+        omega = min(max(self.steer_gain * error, -self.max_omega_rad_s), self.max_omega_rad_s)
         return EvaderCommand(self.speed_mps, omega)
 
     def clear_shot(self, state):
@@ -108,7 +107,7 @@ class RuleBasedEvader:
 
 def _bearing(pose, x, y):
     """Angle in rad from `pose`'s heading to the point (x, y), counter-clockwise, in [-pi, pi)."""
-    return float(pitch.wrap_angle(math.atan2(y - pose.y, x - pose.x) - pose.theta))
+    return pitch.wrap_angle(float(math.atan2(y - pose.y, x - pose.x) - pose.theta))
 
 
 def _segment_to_rectangle(ax, ay, bx, by, cx, cy, theta, half_extents):
