@@ -176,13 +176,15 @@ TARGETS = (("closed_loop_fraction", 0.5, ">="), ("env_step_ratio", 1.2, "<="),
            ("study_scaling", 1.8, ">="), ("render_fps", 60.0, ">="))
 
 
-def run(quick=False, only=None):
+def run(quick=False, only=None, progress=False):
     """Every figure (or those in `only`); a figure that cannot be measured is None, with the
     reason under "notes"."""
+    from tqdm import tqdm
+
     results, notes = {}, {}
-    for key, measure in MEASUREMENTS.items():
-        if only and key not in only:
-            continue
+    keys = [key for key in MEASUREMENTS if not only or key in only]
+    for key in tqdm(keys, desc="bench", unit="figure", disable=not progress):
+        measure = MEASUREMENTS[key]
         try:
             results[key] = measure(quick=quick)
         except Exception as error:  # noqa: BLE001 - a figure that fails is reported, not fatal

@@ -77,6 +77,17 @@ def _table1(args):
           f"results in {args.out}/ ({', '.join(table1.FILES)}, preferences/)")
 
 
+def _bench(args):
+    from pursuit_mj import bench
+
+    unknown = set(args.only or ()) - set(bench.MEASUREMENTS)
+    if unknown:
+        raise UsageError(f"unknown figure(s) {', '.join(sorted(unknown))}; valid: "
+                         f"{', '.join(bench.MEASUREMENTS)}")
+    results = bench.run(quick=args.quick, only=args.only, progress=not args.json)
+    print(bench.to_json(results) if args.json else bench.table(results))
+
+
 def _noise_pair(text):
     try:
         values = tuple(float(part) for part in text.split(","))
@@ -112,6 +123,14 @@ def _build():
                         help="replace results of another configuration in --out")
     table1.add_argument("--quiet", action="store_true", help="no progress bar")
     table1.set_defaults(run=_table1)
+
+    bench = commands.add_parser("bench", help="the benchmarks: speed against the physics limit")
+    bench.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    bench.add_argument("--quick", action="store_true",
+                       help="a smoke test of every measurement (CI), not the figures")
+    bench.add_argument("--only", type=_names, default=None,
+                       help="comma-separated figures to measure (default: all)")
+    bench.set_defaults(run=_bench)
 
     render = commands.add_parser("render", help="render one game to MP4 or GIF, headless")
     render.add_argument("--task", default="dribble", choices=("dribble", "shot", "random"))

@@ -4,7 +4,7 @@ import dataclasses
 
 import numpy as np
 
-from pursuit_mj import intercept
+from pursuit_mj import intercept, scenario
 
 _NAN5 = np.full(5, np.nan)
 _NAN55 = np.full((5, 5), np.nan)
@@ -77,6 +77,25 @@ def run_game(env, pursuer, reset_pursuer=True):
     trajectory = {key: _array(key, values) for key, values in rows.items()}
     return GameResult(outcome, outcome in intercept.PURSUER_WINS, float(physics.data.time),
                       trajectory)
+
+
+def identification(trajectory, after_s=1.0, contact_free=False):
+    """(cycles, correct): the cycles from `after_s` s of game time on while E dribbles in which
+    P observed a virtual action, and how many of them were E's command in the cycle that the
+    observation shows (the one before) rounded to the nearest virtual action. `contact_free`
+    keeps only cycles in which P and E did not touch."""
+    from estimation import identification as ident
+
+    observed = trajectory["observed_action"][1:]
+    command = trajectory["evader_omega"][:-1]
+    keep = ((observed >= 0) & np.isfinite(command) & trajectory["evader_has_ball"][1:]
+            & (trajectory["time"][1:] >= after_s - 1e-9))
+    if contact_free:
+        keep &= ~trajectory["contact"][:-1]
+    if not keep.any():
+        return 0, 0
+    truth = ident.nearest_virtual_action(command[keep], scenario.EVADER_VIRTUAL_ACTIONS_RAD_S)
+    return int(keep.sum()), int(np.sum(observed[keep] == truth))
 
 
 def _array(key, values):

@@ -24,7 +24,9 @@ from pursuit_mj import scenario
 
 FILES = ("config.json", "table1.md", "games.csv", "cumulative_wins.png", "paths.png",
          "trajectories.npz")
-CSV_COLUMNS = ("angle_rad", "pursuer", "game", "outcome", "pursuer_won", "duration_s", "seed")
+CSV_COLUMNS = ("angle_rad", "pursuer", "game", "outcome", "pursuer_won", "duration_s", "seed",
+               "cycles", "contact_cycles", "identified_cycles", "identified_correct",
+               "free_identified_cycles", "free_identified_correct")
 
 # The paper's Table 1: the games P won, out of 50, for each start angle.
 _ALL = tuple(range(1, 51))
@@ -106,9 +108,17 @@ def run_chain(config, angle_index, pursuer_name):
         seed = game_seed(config.seed, angle_index, index)
         env.task.seed(seed)  # one compiled model per chain; each game from its own seed
         result = game.run_game(env, pursuer)
+        trajectory = result.trajectory
+        cycles, correct = game.identification(trajectory)
+        free_cycles, free_correct = game.identification(trajectory, contact_free=True)
         rows.append({"angle_rad": angle, "pursuer": pursuer_name, "game": index + 1,
                      "outcome": result.outcome, "pursuer_won": int(result.pursuer_won),
-                     "duration_s": round(float(result.duration), 6), "seed": seed})
+                     "duration_s": round(float(result.duration), 6), "seed": seed,
+                     "cycles": len(trajectory["time"]),
+                     "contact_cycles": int(trajectory["contact"].sum()),
+                     "identified_cycles": cycles, "identified_correct": correct,
+                     "free_identified_cycles": free_cycles,
+                     "free_identified_correct": free_correct})
         if index in (0, config.games - 1):
             kept[index + 1] = _trajectory_arrays(result.trajectory)
     table = pursuer.preferences.to_text() if getattr(pursuer, "learns", False) else None
@@ -260,11 +270,37 @@ def markdown(config, rows):
     lines.append("| total | " + " | ".join(
         (f"{paper_total[n]} | {totals[n]}" if n in PAPER_WINS else f"{totals[n]}")
         for n in config.pursuers) + " |")
+    lines += ["", "What the games show (all games of each chain): mean duration; share of control "
+              "cycles in which P and E touch (P pushing E); E's command identified from P's "
+              "filter after the first second, in all cycles and in cycles without contact.", "",
+              "| start angle (rad) | pursuer | mean duration (s) | P-E contact | identified | "
+              "identified, no contact |", "|---|---|---|---|---|---|"]
+    for angle in config.angles:
+        for name in config.pursuers:
+            mine = [r for r in rows if r["angle_rad"] == angle and r["pursuer"] == name]
+            lines.append(f"| {angle:g} | {name} | "
+                         f"{np.mean([r['duration_s'] for r in mine]):.1f} | "
+                         f"{_share(mine, 'contact_cycles', 'cycles')} | "
+                         f"{_share(mine, 'identified_correct', 'identified_cycles')} | "
+                         f"{_share(mine, 'free_identified_correct', 'free_identified_cycles')} |")
+    every = [r for r in rows]
+    lines.append(f"| all | all | {np.mean([r['duration_s'] for r in every]):.1f} | "
+                 f"{_share(every, 'contact_cycles', 'cycles')} | "
+                 f"{_share(every, 'identified_correct', 'identified_cycles')} | "
+                 f"{_share(every, 'free_identified_correct', 'free_identified_cycles')} |")
     note = (f"\n{config.games} games per angle, horizon k = {config.horizon}, observation noise "
             f"sigma_xy = {config.sigma_xy_m} m, sigma_theta = {config.sigma_theta_rad} rad, "
             f"seed {config.seed}. Outcomes in brackets: c capture, o ball out, s ball stopped, "
             f"g goal, t timeout.\n")
     return "\n".join(lines) + "\n" + note
+
+
+def _share(rows, part, whole):
+    """'42 % of 1234' pooled over rows, or '-' where there is nothing to count."""
+    total = sum(r[whole] for r in rows)
+    if total == 0:
+        return "-"
+    return f"{100.0 * sum(r[part] for r in rows) / total:.0f} % of {total}"
 
 
 def _outcome_counts(rows, angle, name):
