@@ -20,8 +20,11 @@ test: venv
 	$(BIN)/python -m pytest -q
 
 demo: venv
-	$(BIN)/pursuit-mj table1 --workers 2 --out results/table1
-	$(BIN)/pursuit-mj render --task dribble --angle 1.0 --pursuer self_adaptive --out results/game.mp4
+	@start=$$(date +%s); \
+	$(BIN)/pursuit-mj table1 --workers 2 --out results/table1 && \
+	$(BIN)/pursuit-mj render --task dribble --angle 1.0 --pursuer self_adaptive \
+		--out results/game.mp4 && \
+	echo "demo: finished in $$(( $$(date +%s) - start )) s after set-up: results/table1/ (table1.md, games.csv, plots, preferences) and results/game.mp4"
 
 bench: venv
 	$(BIN)/pursuit-mj bench

@@ -60,32 +60,40 @@ def physics_rtf(quick=False):
 
 def env_step_ratio(quick=False):
     """Time of env.step over the bare mj_step calls it makes, in real games (the rule-based
-    evader, the default noise, P's wheels from a fixed pursuit law): each cycle's state is copied
-    before the step, and the same physics steps are then timed bare from that copy."""
+    evader, the default noise). The games are played once with a pursuit law to record P's
+    actions, then replayed with those actions (the same games, seed for seed) with nothing else
+    running between steps: each cycle's state is copied before env.step, and the same physics
+    steps are timed bare from that copy, so both run equally warm."""
     from pursuit_mj import pursuers, suite
 
     env = suite.load("intercept", "dribble", task_kwargs={"random": 0, "start_angle": 0.6})
     model, data = env.physics.model.ptr, env.physics.data.ptr
-    bare = mujoco.MjData(model)
     substeps = int(round(env.control_timestep() / model.opt.timestep))
     pursuer = pursuers.make("pure_pursuit")
-    env_s = bare_s = 0.0
-    cycles = 0
-    for game in range(3 if quick else 40):
+    games = range(3 if quick else 40)
+    actions = []
+    for game in games:
         env.task.seed(game)
-        timestep = env.reset()
+        timestep, played = env.reset(), []
         pursuer.reset()
         while not timestep.last():
-            action = pursuer(timestep)
+            played.append(pursuer(timestep))
+            timestep = env.step(played[-1])
+        actions.append(played)
+    bare = mujoco.MjData(model)
+    env_s = bare_s = 0.0
+    for game, played in zip(games, actions):
+        env.task.seed(game)
+        env.reset()
+        for action in played:
             mujoco.mj_copyData(bare, model, data)
             started = time.perf_counter()
-            timestep = env.step(action)
+            env.step(action)
             env_s += time.perf_counter() - started
             bare.ctrl[:] = data.ctrl
             started = time.perf_counter()
             mujoco.mj_step(model, bare, substeps)
             bare_s += time.perf_counter() - started
-            cycles += 1
     return env_s / bare_s
 
 

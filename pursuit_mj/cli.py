@@ -30,6 +30,17 @@ def _angles(text):
     return values
 
 
+def _game_numbers(text):
+    try:
+        numbers = tuple(int(part) for part in text.split(",") if part.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"games must be comma-separated whole numbers, e.g. 1,25,50; got {text!r}") from None
+    if not numbers or min(numbers) < 1:
+        raise argparse.ArgumentTypeError(f"game numbers start at 1, got {text!r}")
+    return numbers
+
+
 def _names(text):
     return tuple(part.strip() for part in text.split(",") if part.strip())
 
@@ -71,7 +82,7 @@ def _table1(args):
                                  horizon=args.horizon, sigma_xy_m=sigma_xy,
                                  sigma_theta_rad=sigma_theta, seed=args.seed)
     rows, seconds = table1.run(config, args.out, workers=args.workers, force=args.force,
-                               progress=not args.quiet)
+                               progress=not args.quiet, plot_games=args.plot_games)
     print(open(f"{args.out}/table1.md").read())
     print(f"table1: {len(rows)} games in {seconds:.1f} s with {args.workers} worker(s); "
           f"results in {args.out}/ ({', '.join(table1.FILES)}, preferences/)")
@@ -121,6 +132,9 @@ def _build():
     table1.add_argument("--out", default="results/table1")
     table1.add_argument("--force", action="store_true",
                         help="replace results of another configuration in --out")
+    table1.add_argument("--plot-games", type=_game_numbers, default=None,
+                        help="comma-separated game numbers whose paths are drawn in OUT/paths/ "
+                             "(default: the first and the last)")
     table1.add_argument("--quiet", action="store_true", help="no progress bar")
     table1.set_defaults(run=_table1)
 

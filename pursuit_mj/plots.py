@@ -44,10 +44,11 @@ def draw_game(ax, trajectory, every=3, label_suffix=""):
 
 
 def plot_game(trajectory, path, title=""):
+    """One game on the field, in the manner of the paper's Fig. 3, to `path` (PNG)."""
     fig, ax = plt.subplots(figsize=(7, 4))
     draw_field(ax)
     draw_game(ax, trajectory)
-    ax.set_title(title)
+    ax.set_title(title, fontsize=9)
     ax.legend(loc="lower left", fontsize=7)
     fig.tight_layout()
     fig.savefig(path, format="png", dpi=120)

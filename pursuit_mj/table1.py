@@ -95,8 +95,9 @@ def make_pursuer(name, horizon):
     return pursuers.make(name)
 
 
-def run_chain(config, angle_index, pursuer_name):
-    """Plays one chain; returns (rows, preference table as text or None, {game: trajectory})."""
+def run_chain(config, angle_index, pursuer_name, keep_games=None):
+    """Plays one chain; returns (rows, preference table as text or None, {game: trajectory})
+    with the trajectories of the games numbered in `keep_games` (default: the first and last)."""
     from pursuit_mj import game, suite
 
     angle = config.angles[angle_index]
@@ -119,7 +120,7 @@ def run_chain(config, angle_index, pursuer_name):
                      "identified_cycles": cycles, "identified_correct": correct,
                      "free_identified_cycles": free_cycles,
                      "free_identified_correct": free_correct})
-        if index in (0, config.games - 1):
+        if index + 1 in (keep_games or (1, config.games)):
             kept[index + 1] = _trajectory_arrays(result.trajectory)
     table = pursuer.preferences.to_text() if getattr(pursuer, "learns", False) else None
     return rows, table, kept
@@ -135,23 +136,28 @@ def _chain(args):
     return args, run_chain(*args)
 
 
-def run(config, out, workers=1, force=False, progress=True):
+def run(config, out, workers=1, force=False, progress=True, plot_games=None):
     """Runs every chain on `workers` processes and writes the results to `out`; returns the
-    rows. Refuses an `out` that holds another configuration's results unless `force`."""
+    rows and the wall time in s. Refuses an `out` that holds another configuration's results
+    unless `force`. The games numbered in `plot_games` (default: the first and the last of
+    each chain) are drawn in `out/paths/`, their trajectories kept in trajectories.npz."""
     out = pathlib.Path(out)
     prepare_out(out, config, force)
-    jobs = [(config, a, p) for a in range(len(config.angles)) for p in config.pursuers]
+    keep = tuple(sorted(set(plot_games or (1, config.games))))
+    if not all(1 <= g <= config.games for g in keep):
+        raise ValueError(f"plot games must be between 1 and {config.games}, got {keep}")
+    jobs = [(config, a, p, keep) for a in range(len(config.angles)) for p in config.pursuers]
     started = time.perf_counter()
     results = {}
     bar = _progress(len(jobs) * config.games, progress)
     if workers == 1:
         for job in jobs:
-            results[job[1:]] = run_chain(*job)
+            results[job[1:3]] = run_chain(*job)
             bar.update(config.games)
     else:
         context = multiprocessing.get_context("forkserver")
         with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
-            for (cfg, a, p), result in pool.map(_chain, jobs):
+            for (cfg, a, p, _), result in pool.map(_chain, jobs):
                 results[(a, p)] = result
                 bar.update(config.games)
     bar.close()
@@ -207,6 +213,14 @@ def write_results(out, config, rows, results):
     atomic_save(out / "trajectories.npz", lambda f: np.savez_compressed(f, **trajectories))
     atomic_save(out / "cumulative_wins.png", lambda f: plots.cumulative_wins(config, rows, f))
     atomic_save(out / "paths.png", lambda f: plots.table1_paths(config, trajectories, f))
+    for (angle_index, name), (rows_, _, kept) in sorted(results.items()):
+        angle = config.angles[angle_index]
+        for game_number, arrays in kept.items():
+            row = rows_[game_number - 1]
+            title = (f"{name}, start angle {angle:g} rad, game {game_number}: {row['outcome']} "
+                     f"after {row['duration_s']:.1f} s")
+            atomic_save(out / "paths" / f"angle_{angle:g}_{name}_game_{game_number}.png",
+                        lambda f, a=arrays, t=title: plots.plot_game(a, f, t))
     atomic_write(out / "config.json", json.dumps(config.to_dict(), indent=2) + "\n")
 
 

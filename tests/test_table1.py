@@ -21,9 +21,11 @@ def two_workers(tmp_path_factory):
 def test_every_file_is_written(two_workers):
     for name in table1.FILES:
         assert (two_workers / name).stat().st_size > 0, name
+    paths = sorted(p.name for p in (two_workers / "paths").iterdir())
+    assert len(paths) == 2 * 2 * 2 and "angle_0.4_self_adaptive_game_5.png" in paths
     tables = sorted(p.name for p in (two_workers / "preferences").iterdir())
     assert tables == ["self_adaptive_angle_0.4.json", "self_adaptive_angle_1.json"]
-    assert not list(two_workers.glob(".*"))  # no temporary file left behind
+    assert not list(two_workers.rglob(".*"))  # no temporary file left behind
 
 
 def test_the_csv_has_one_row_per_game_with_every_column(two_workers):
@@ -78,6 +80,7 @@ def test_another_configuration_in_out_is_refused_and_kept(two_workers, capsys):
     (["--games", "0"], "expected a number > 0"),
     (["--pursuers", "hunter"], "unknown pursuer 'hunter'; valid pursuers"),
     (["--out", "/proc/forbidden"], "cannot write the output folder"),
+    (["--plot-games", "0"], "game numbers start at 1"),
 ])
 def test_bad_arguments_give_one_line_and_exit_2(args, message, capsys):
     code = None
