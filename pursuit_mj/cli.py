@@ -19,24 +19,26 @@ class UsageError(Exception):
     """Bad input from the command line: printed as one line, exit status 2."""
 
 
-def _angles(text):
-    try:
-        values = tuple(float(part) for part in text.split(",") if part.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"angles must be comma-separated numbers in rad, e.g. 0,1.0,1.25; got {text!r}") from None
-    if not values:
-        raise argparse.ArgumentTypeError(f"no angle in {text!r}")
-    return values
+def _number_list(convert, what, example):
+    """An argparse type: comma-separated numbers, converted, with a one-line error."""
+    def parse(text):
+        try:
+            values = tuple(convert(part) for part in text.split(",") if part.strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{what} must be comma-separated numbers, e.g. {example}; got {text!r}") from None
+        if not values:
+            raise argparse.ArgumentTypeError(f"no {what} in {text!r}")
+        return values
+    return parse
+
+
+_angles = _number_list(float, "angles", "0,1.0,1.25 (rad)")
 
 
 def _game_numbers(text):
-    try:
-        numbers = tuple(int(part) for part in text.split(",") if part.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"games must be comma-separated whole numbers, e.g. 1,25,50; got {text!r}") from None
-    if not numbers or min(numbers) < 1:
+    numbers = _number_list(int, "games", "1,25,50")(text)
+    if min(numbers) < 1:
         raise argparse.ArgumentTypeError(f"game numbers start at 1, got {text!r}")
     return numbers
 

@@ -17,7 +17,7 @@ from dm_control.suite import base
 from dm_control.utils import containers
 from dm_env import specs
 
-from pursuit_mj import evaders, features, pitch, scenario
+from pursuit_mj import evaders, features, pitch, robot, scenario
 from pursuit_mj.game_state import (BallState, EvaderCommand, GameState, RobotState,
                                    check_command)
 from pursuit_mj.physics import Physics
@@ -185,13 +185,7 @@ class Intercept(base.Task):
     # Control cycle --------------------------------------------------------------------------
 
     def before_step(self, action, physics):
-        shape = np.shape(action)
-        if shape != (2,):
-            raise ValueError(f"action must have shape (2,): P's (left, right) wheel angular "
-                             f"velocities in rad/s; got shape {shape}: {action!r}")
-        left, right = float(action[0]), float(action[1])
-        if not (math.isfinite(left) and math.isfinite(right)):
-            raise ValueError(f"action must be finite, got {action!r}")
+        left, right = robot.wheel_pair(action, "action (P's wheels)")
         geometry = self._pursuer_geometry
         v, omega = geometry.body_velocity(left, right)
         physics.set_wheel_speeds("pursuer", geometry.wheel_speeds(

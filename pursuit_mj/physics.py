@@ -177,13 +177,7 @@ class Physics(dm_mujoco.Physics):
         """Commands robot `name`'s wheels: `wheels` = (left, right) rad/s. A finite command beyond
         the actuators' ctrlrange is clipped to it, as MuJoCo clips controls; a command of the wrong
         shape, or with NaN or infinity, raises ValueError naming the value."""
-        shape = np.shape(wheels)
-        if shape != (2,):
-            raise ValueError(f"wheel command for {name!r} must have shape (2,) (left, right rad/s),"
-                             f" got shape {shape}: {wheels!r}")
-        left, right = float(wheels[0]), float(wheels[1])
-        if not (math.isfinite(left) and math.isfinite(right)):
-            raise ValueError(f"wheel command for {name!r} must be finite, got {wheels!r}")
+        left, right = robot.wheel_pair(wheels, f"wheel command for {name!r}")
         index = self._robot(name)
         ctrl = self.data.ptr.ctrl
         ctrl[index.actuators[0]] = min(max(left, index.ctrl_low[0]), index.ctrl_high[0])

@@ -55,12 +55,20 @@ def plot_game(trajectory, path, title=""):
     plt.close(fig)
 
 
+def _panels(n, width_in, height_in, **kwargs):
+    """A figure with one panel per start angle, at most five a row; the spare ones hidden."""
+    cols = min(n, 5)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(width_in * cols, height_in * rows),
+                             squeeze=False, **kwargs)
+    for ax in axes.flat[n:]:
+        ax.axis("off")
+    return fig, axes
+
+
 def cumulative_wins(config, rows, file):
     """One panel per start angle: P's cumulative wins over the chain, one line per pursuer."""
-    n = len(config.angles)
-    cols = min(n, 5)
-    fig, axes = plt.subplots((n + cols - 1) // cols, cols, figsize=(3 * cols, 2.6 * ((n + cols - 1)
-                             // cols)), squeeze=False, sharey=True)
+    fig, axes = _panels(len(config.angles), 3, 2.6, sharey=True)
     for ax, angle in zip(axes.flat, config.angles):
         for name in config.pursuers:
             won = [r["pursuer_won"] for r in rows if r["angle_rad"] == angle
@@ -69,8 +77,6 @@ def cumulative_wins(config, rows, file):
         ax.plot([0, config.games], [0, config.games], ":", color="0.7", lw=0.8)
         ax.set_title(f"start angle {angle:g} rad", fontsize=9)
         ax.set_xlabel("game")
-    for ax in axes.flat[n:]:
-        ax.axis("off")
     axes[0, 0].set_ylabel("P's wins so far")
     axes[0, 0].legend(fontsize=7)
     fig.tight_layout()
@@ -80,10 +86,7 @@ def cumulative_wins(config, rows, file):
 
 def table1_paths(config, trajectories, file):
     """The first game at each start angle, one panel per angle, every pursuer's paths."""
-    n = len(config.angles)
-    cols = min(n, 5)
-    rows_ = (n + cols - 1) // cols
-    fig, axes = plt.subplots(rows_, cols, figsize=(4 * cols, 2.4 * rows_), squeeze=False)
+    fig, axes = _panels(len(config.angles), 4, 2.4)
     for ax, angle in zip(axes.flat, config.angles):
         draw_field(ax)
         for name in config.pursuers[:2]:
@@ -93,8 +96,6 @@ def table1_paths(config, trajectories, file):
             if trajectory:
                 draw_game(ax, trajectory, label_suffix=f" {name}")
         ax.set_title(f"start angle {angle:g} rad, game 1", fontsize=9)
-    for ax in axes.flat[n:]:
-        ax.axis("off")
     fig.tight_layout()
     fig.savefig(file, format="png", dpi=90)
     plt.close(fig)

@@ -9,6 +9,9 @@ velocities (left, right) in rad/s relate through
 
 import dataclasses
 import functools
+import math
+
+import numpy as np
 
 
 from pursuit_mj import scene
@@ -54,6 +57,19 @@ class RobotGeometry:
         v = 0.5 * self.wheel_radius_m * (left + right)
         omega = self.wheel_radius_m * (right - left) / self.track_m
         return v, omega
+
+
+def wheel_pair(wheels, what):
+    """(left, right) as floats from a wheel command of shape (2,); raises ValueError naming
+    `what` if the shape is wrong or a value is NaN or infinite."""
+    shape = np.shape(wheels)
+    if shape != (2,):
+        raise ValueError(f"{what} must have shape (2,): (left, right) wheel angular velocities "
+                         f"in rad/s; got shape {shape}: {wheels!r}")
+    left, right = float(wheels[0]), float(wheels[1])
+    if not (math.isfinite(left) and math.isfinite(right)):
+        raise ValueError(f"{what} must be finite, got {wheels!r}")
+    return left, right
 
 
 @functools.lru_cache(maxsize=None)
