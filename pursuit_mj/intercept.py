@@ -185,7 +185,7 @@ class Intercept(base.Task):
     # Control cycle --------------------------------------------------------------------------
 
     def before_step(self, action, physics):
-        left, right = robot.wheel_pair(action, "action (P's wheels)")
+        left, right = robot.wheel_pair(action, "action")
         geometry = self._pursuer_geometry
         v, omega = geometry.body_velocity(left, right)
         physics.set_wheel_speeds("pursuer", geometry.wheel_speeds(
