@@ -28,10 +28,15 @@ def wrap_angle(angle_rad):
     """Gives the angle(s) wrapped to [-pi, pi), in rad (scalar or array, same shape)."""
     if np.ndim(angle_rad) == 0:
         return wrap_scalar(float(angle_rad))
-    wrapped = np.mod(np.asarray(angle_rad, dtype=float) + math.pi, _TWO_PI) - math.pi
-    # mod can round up to exactly 2 pi for tiny negative inputs; keep the interval half-open.
-    wrapped = np.where(wrapped >= math.pi, wrapped - _TWO_PI, wrapped)
+    wrapped = _wrap_array(np.asarray(angle_rad, dtype=float))
     return wrapped if wrapped.ndim else float(wrapped)
+
+
+def _wrap_array(a):
+    # wrap_angle's arithmetic for a float array (the unscented transforms' hot path).
+    wrapped = np.mod(a + math.pi, _TWO_PI) - math.pi
+    # mod can round up to exactly 2 pi for tiny negative inputs; keep the interval half-open.
+    return np.where(wrapped >= math.pi, wrapped - _TWO_PI, wrapped)
 
 
 def wrap_scalar(a):
@@ -48,7 +53,13 @@ def upper_cholesky(P):
 
 def fx(x, dt):
     """Gives the CTRV state after dt seconds from state x (5,): exact arc, v and omega held."""
-    px, py, th, v, w = x.tolist()
+    return np.array(fx_list(x.tolist(), dt))
+
+
+def fx_list(state, dt):
+    """fx on a state given as a sequence of five floats, giving a list: the arithmetic of `fx`
+    itself (a UKF moves every sigma point through it, in one loop)."""
+    px, py, th, v, w = state
     if abs(w) > _STRAIGHT_OMEGA_RAD_S:
         th1 = th + w * dt
         px += v / w * (math.sin(th1) - math.sin(th))
@@ -59,7 +70,8 @@ def fx(x, dt):
         mid = th + 0.5 * w * dt
         px += v * dt * math.cos(mid)
         py += v * dt * math.sin(mid)
-    return np.array([px, py, wrap_scalar(th1), v, w])
+    th1 = (th1 + math.pi) % _TWO_PI - math.pi       # wrap_scalar, inline
+    return [px, py, th1 - _TWO_PI if th1 >= math.pi else th1, v, w]
 
 
 def jacobian_fx(x, dt):
@@ -177,7 +189,7 @@ def unscented_transform(sigmas, Wm, Wc, noise_cov=None, mean_fn=None, residual_f
     mean_fn (default `state_mean`), the residuals are the heading-wrapped differences."""
     x = (mean_fn or state_mean)(sigmas, Wm)
     y = sigmas - x
-    y[:, THETA] = wrap_angle(y[:, THETA])
+    y[:, THETA] = _wrap_array(y[:, THETA])
     P = (y.T * Wc) @ y
     if noise_cov is not None:
         P += noise_cov
@@ -188,7 +200,7 @@ def cross_covariance(x, z, sigmas_x, sigmas_z, Wc):
     """Gives the cross covariance (dim_x, dim_z) of state and measurement sigma points about
     their means x and z, headings wrapped."""
     dx = sigmas_x - x
-    dx[:, THETA] = wrap_angle(dx[:, THETA])
+    dx[:, THETA] = _wrap_array(dx[:, THETA])
     dz = sigmas_z - z
-    dz[:, THETA] = wrap_angle(dz[:, THETA])
+    dz[:, THETA] = _wrap_array(dz[:, THETA])
     return (dx.T * Wc) @ dz

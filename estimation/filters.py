@@ -13,6 +13,8 @@ noise model (its `covariance()` is used; a zero variance, as from `noise.Exact()
 covariance matrix, which must be positive definite.
 """
 
+import copy
+
 import numpy as np
 from filterpy.kalman import (ExtendedKalmanFilter, IMMEstimator, KalmanFilter,
                              MerweScaledSigmaPoints, UnscentedKalmanFilter)
@@ -50,6 +52,30 @@ def _check_cov(name, cov, dim):
     return cov
 
 
+class _CtrvSigmaPoints(MerweScaledSigmaPoints):
+    """filterpy's scaled sigma points with `ctrv.residual_x` as the subtraction, built in whole
+    arrays: x - (-U[k]) and x - U[k] for every row k at once, then each heading wrapped as
+    residual_x wraps it (the same numbers as filterpy's loop)."""
+
+    def __init__(self, n, alpha, beta, kappa):
+        super().__init__(n, alpha=alpha, beta=beta, kappa=kappa, sqrt_method=ctrv.upper_cholesky,
+                         subtract=ctrv.residual_x)
+        self._lambda_plus_n = (alpha ** 2 * (n + kappa) - n) + n
+
+    def sigma_points(self, x, P):
+        n = self.n
+        if type(x) is not np.ndarray or x.shape != (n,) or type(P) is not np.ndarray:
+            return super().sigma_points(x, P)
+        U = self.sqrt(self._lambda_plus_n * P)
+        sigmas = np.empty((2 * n + 1, n))
+        sigmas[0] = x
+        np.subtract(x, -U, out=sigmas[1:n + 1])
+        np.subtract(x, U, out=sigmas[n + 1:])
+        wrap = ctrv.wrap_scalar
+        sigmas[1:, ctrv.THETA] = [wrap(a) for a in sigmas[1:, ctrv.THETA].tolist()]
+        return sigmas
+
+
 class _CtrvUKF(UnscentedKalmanFilter):
     """filterpy's UKF, with the CTRV process noise worked out from the state before each predict
     (it turns with the heading), and the angle-aware unscented transform and cross covariance
@@ -64,8 +90,36 @@ class _CtrvUKF(UnscentedKalmanFilter):
         super().predict(dt=dt, UT=UT, fx=fx, **fx_args)
         self.P = 0.5 * (self.P + self.P.T)     # round-off would otherwise make P drift asymmetric
 
+    def compute_process_sigmas(self, dt, fx=None, **fx_args):
+        if fx_args or (fx if fx is not None else self.fx) is not ctrv.fx:
+            return super().compute_process_sigmas(dt, fx, **fx_args)
+        # filterpy's loop of fx over the sigma points, on plain floats (ctrv.fx's arithmetic).
+        sigmas = self.points_fn.sigma_points(self.x, self.P)
+        step = ctrv.fx_list
+        self.sigmas_f[:] = [step(s, dt) for s in sigmas.tolist()]
+
     def update(self, z, R=None, UT=ctrv.unscented_transform, hx=None, **hx_args):
-        super().update(z, R=R, UT=UT, hx=hx, **hx_args)
+        if (z is None or hx_args or (hx if hx is not None else self.hx) is not ctrv.hx
+                or (R is not None and np.isscalar(R))):
+            return super().update(z, R=R, UT=UT, hx=hx, **hx_args)
+        # filterpy's update step by step; ctrv.hx of every sigma point is its first three
+        # columns, taken at once.
+        if R is None:
+            R = self.R
+        self.sigmas_h = self.sigmas_f[:, :ctrv.MEASUREMENT_DIM].copy()
+        zp, self.S = UT(self.sigmas_h, self.Wm, self.Wc, R, self.z_mean, self.residual_z)
+        self.SI = self.inv(self.S)
+        Pxz = self.cross_variance(self.x, zp, self.sigmas_f, self.sigmas_h)
+        self.K = np.dot(Pxz, self.SI)
+        self.y = self.residual_z(z, zp)
+        self.x = self.state_add(self.x, np.dot(self.K, self.y))
+        self.P = self.P - np.dot(self.K, np.dot(self.S, self.K.T))
+        self.z = z.copy() if type(z) is np.ndarray else copy.deepcopy(z)
+        self.x_post = self.x.copy()
+        self.P_post = self.P.copy()
+        self._log_likelihood = None
+        self._likelihood = None
+        self._mahalanobis = None
 
     def cross_variance(self, x, z, sigmas_f, sigmas_h):
         # filterpy loops over the sigma points here; the vectorised form is most of our speed.
@@ -151,8 +205,7 @@ class _Ctrv(HistoryFilter):
     def _make_ukf(self, sigma_turn_accel_rad_s2, alpha=0.1):
         # alpha 0.1 keeps the sigma points near the mean, where the heading's circular mean is
         # well conditioned; beta 2 is optimal for Gaussians; kappa 0 as usual for n > 3.
-        points = MerweScaledSigmaPoints(ctrv.STATE_DIM, alpha=alpha, beta=2.0, kappa=0.0,
-                                        sqrt_method=ctrv.upper_cholesky, subtract=ctrv.residual_x)
+        points = _CtrvSigmaPoints(ctrv.STATE_DIM, alpha=alpha, beta=2.0, kappa=0.0)
         kf = _CtrvUKF(self._process_noise_fn(sigma_turn_accel_rad_s2),
                       dim_x=ctrv.STATE_DIM, dim_z=ctrv.MEASUREMENT_DIM, dt=self.dt,
                       hx=ctrv.hx, fx=ctrv.fx, points=points,

@@ -18,6 +18,7 @@ estimate (with `diverged=True`), and re-initialises from the next measurement.
 
 import collections
 import dataclasses
+import math
 import warnings
 
 import numpy as np
@@ -50,6 +51,8 @@ _Entry = collections.namedtuple("_Entry", "t z before t_before")
 
 def check_delay(delay_cycles):
     """Gives delay_cycles as an int; raises ValueError unless it is an integer >= 0."""
+    if type(delay_cycles) is int and delay_cycles >= 0:      # the usual call, every cycle
+        return delay_cycles
     if isinstance(delay_cycles, bool) or int(delay_cycles) != delay_cycles or delay_cycles < 0:
         raise ValueError(f"delay_cycles must be an integer >= 0, got {delay_cycles}")
     return int(delay_cycles)
@@ -57,13 +60,21 @@ def check_delay(delay_cycles):
 
 def is_positive_definite(cov):
     """Gives True if cov is finite and positive definite (Cholesky succeeds)."""
-    if not np.all(np.isfinite(cov)):
+    if not np.isfinite(cov).all():
         return False
     try:
         np.linalg.cholesky(cov)
     except np.linalg.LinAlgError:
         return False
     return True
+
+
+def _check_z(z, dim):
+    # noise.check_pose("z", z, dim), with a quick path for the float array of the usual call.
+    if type(z) is np.ndarray and z.dtype == np.float64 and z.shape == (dim,):
+        if all(map(math.isfinite, z.tolist())):
+            return z
+    return noise.check_pose("z", z, dim)
 
 
 class HistoryFilter:
@@ -115,7 +126,7 @@ class HistoryFilter:
             z, delay_cycles = z.z[:self.dim_z], z.delay_cycles
         delay_cycles = check_delay(delay_cycles)
         if z is not None:
-            z = noise.check_pose("z", z, self.dim_z)
+            z = _check_z(z, self.dim_z)
         self._t_now += 1
         innovation = innovation_cov = None
         if z is not None:
@@ -176,7 +187,7 @@ class HistoryFilter:
             self._diverge(f"{err}")
             return None, None
         mean, cov = self._mean_cov()
-        if not (np.all(np.isfinite(mean)) and is_positive_definite(cov)):
+        if not (np.isfinite(mean).all() and is_positive_definite(cov)):
             self._diverge("covariance not positive definite after an update")
             return None, None
         self._t_int = t_m
@@ -213,7 +224,7 @@ class HistoryFilter:
                 self._predict()
             mean, cov = self._mean_cov()
             mean, cov = np.array(mean, dtype=float), np.array(cov, dtype=float)
-            ok = np.all(np.isfinite(mean)) and is_positive_definite(cov)
+            ok = np.isfinite(mean).all() and is_positive_definite(cov)
             self._ahead = (self._snapshot(), ahead) if ok else None
         except (np.linalg.LinAlgError, FloatingPointError, ValueError):
             ok = False

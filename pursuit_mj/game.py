@@ -49,30 +49,57 @@ def run_game(env, pursuer, reset_pursuer=True):
     rows = {key: [] for key in TRAJECTORY_KEYS}
     timestep = env.reset()
     physics, task = env.physics, env.task
+    # The lists and read-outs bound once: this loop runs every control cycle.
+    (time_, pursuer_pose, evader_pose, evader_velocity, ball, evader_has_ball, evader_measured,
+     filter_mean, filter_cov, wheels_, action, omega, observed_action, situation, evader_omega,
+     evader_shoot, contact) = (rows[key] for key in TRAJECTORY_KEYS)
+    pose, ball_state, robots_touching = physics.pose, physics.ball_state, physics.robots_touching
+    robot_state = getattr(physics, "robot_state", None)
+    observer = getattr(pursuer, "observer", None)
+    nan = np.nan
     while not timestep.last():
         observation = timestep.observation
         wheels = np.asarray(pursuer(timestep), dtype=float)
         decision = getattr(pursuer, "last_decision", None)
-        rows["time"].append(float(physics.data.time))
-        rows["pursuer_pose"].append(physics.pose("pursuer"))
-        rows["evader_pose"].append(physics.pose("evader"))
-        rows["evader_velocity"].append(physics.body_velocity("evader"))
-        rows["ball"].append(physics.ball_state())
-        rows["evader_has_ball"].append(bool(observation["evader_has_ball"][0] > 0.5))
-        rows["evader_measured"].append(np.asarray(observation["evader_pose"], dtype=float))
-        estimate = getattr(getattr(pursuer, "observer", None), "evader_estimate", None)
-        rows["filter_mean"].append(_NAN5 if estimate is None else np.ravel(estimate.mean))
-        rows["filter_cov"].append(_NAN55 if estimate is None else np.asarray(estimate.cov))
-        rows["wheels"].append(wheels)
-        rows["action"].append(decision.action if decision else -1)
-        rows["omega"].append(decision.omega_rad_s if decision else np.nan)
-        rows["observed_action"].append(decision.observed_action if decision else -1)
-        rows["situation"].append(decision.situation if decision else -1)
+        time_.append(float(physics.data.time))
+        pursuer_pose.append(pose("pursuer"))
+        if robot_state is None:
+            evader_pose.append(pose("evader"))
+            evader_velocity.append(physics.body_velocity("evader"))
+        else:       # pose and body velocity in one read, the same numbers
+            x, y, theta, v, w = robot_state("evader")
+            evader_pose.append((x, y, theta))
+            evader_velocity.append((v, w))
+        ball.append(ball_state())
+        evader_has_ball.append(bool(observation["evader_has_ball"][0] > 0.5))
+        evader_measured.append(np.asarray(observation["evader_pose"], dtype=float))
+        estimate = getattr(observer, "evader_estimate", None)
+        if estimate is None:
+            filter_mean.append(_NAN5)
+            filter_cov.append(_NAN55)
+        else:
+            filter_mean.append(np.ravel(estimate.mean))
+            filter_cov.append(np.asarray(estimate.cov))
+        wheels_.append(wheels)
+        if decision:
+            action.append(decision.action)
+            omega.append(decision.omega_rad_s)
+            observed_action.append(decision.observed_action)
+            situation.append(decision.situation)
+        else:
+            action.append(-1)
+            omega.append(nan)
+            observed_action.append(-1)
+            situation.append(-1)
         timestep = env.step(wheels)
         command = task.evader_command
-        rows["evader_omega"].append(command.omega if command is not None else np.nan)
-        rows["evader_shoot"].append(bool(command.shoot) if command is not None else False)
-        rows["contact"].append(physics.robots_touching())
+        if command is not None:
+            evader_omega.append(command.omega)
+            evader_shoot.append(bool(command.shoot))
+        else:
+            evader_omega.append(nan)
+            evader_shoot.append(False)
+        contact.append(robots_touching())
     outcome = task.outcome or "timeout"
     trajectory = {key: _array(key, values) for key, values in rows.items()}
     return GameResult(outcome, outcome in intercept.PURSUER_WINS, float(physics.data.time),

@@ -11,6 +11,7 @@ filter estimates it. It is given only on a cycle with a fresh measurement of E: 
 has learned nothing new about what E did.
 """
 
+import math
 import typing
 
 import numpy as np
@@ -95,6 +96,7 @@ class Observer:
         self._evader_mean = self._ball_mean = None
         self._had_ball = None
         self.evader_estimate = None   # the E filter's latest Estimate (mean, cov), for evaluation
+        self._actions_checked = self._action_values = None
 
     def reset(self):
         """Forgets the track: the next `update` must be a game's first."""
@@ -135,11 +137,28 @@ class Observer:
                                              delay_cycles=delay_b if fresh_b else 0)
                 self._ball_mean = _mean(estimate, self._ball_mean)
             if fresh_e:
-                observed = int(self._identify(float(self._evader_mean[4]),
-                                              self.virtual_actions_rad_s))
+                observed = self._observed_action(float(self._evader_mean[4]))
         self._had_ball = has_ball
         return View(self._evader_mean.copy(), self._ball_mean.copy(), observed, delay_e,
                     has_ball)
+
+    def _observed_action(self, omega):
+        actions = self.virtual_actions_rad_s
+        if self._identify is not default_identify or not math.isfinite(omega):
+            return int(self._identify(omega, actions))
+        if self._actions_checked is not actions:
+            # default_identify's checks, once for these actions; invalid ones go to it (raises).
+            values = np.asarray(actions, dtype=float)
+            if values.ndim != 1 or values.size == 0 or not np.isfinite(values).all():
+                return int(self._identify(omega, actions))
+            self._actions_checked, self._action_values = actions, values.tolist()
+        # np.argmin(|omega - actions|) on plain floats: the first of equal distances wins.
+        best, best_distance = 0, math.inf
+        for i, a in enumerate(self._action_values):
+            distance = abs(omega - a)
+            if distance < best_distance:
+                best, best_distance = i, distance
+        return best
 
     def _restart_ball(self, z_b, delay_b):
         heading = float(self._evader_mean[2])

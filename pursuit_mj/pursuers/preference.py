@@ -65,11 +65,36 @@ class PreferenceTable:
 
     def probabilities(self, situation=None):
         """p_m(u_i) (Eq. 10): (situations, actions), or (actions,) for one situation m."""
-        counts = self.counts if situation is None else self.counts[self._check_situation(situation)]
+        if situation is None:
+            return self._all_probabilities()
+        return self._rows_probabilities(self.counts[self._check_situation(situation)])
+
+    def _rows_probabilities(self, counts):
         total = counts.sum(axis=-1, keepdims=True)
         uniform = np.full_like(counts, 1.0 / self.shape[1])
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(total > 0.0, counts / np.where(total > 0.0, total, 1.0), uniform)
+
+    def _all_probabilities(self):
+        # The whole table every decision, but an update changes one row: keep the last table
+        # and work out again only the rows whose counts changed since (row by row the same
+        # arithmetic, so the same numbers). `counts` may be changed from outside: compared,
+        # not tracked.
+        counts = self.counts
+        cache = getattr(self, "_probabilities_cache", None)
+        if (cache is None or type(counts) is not np.ndarray or counts.ndim != 2
+                or cache[0].shape != counts.shape or cache[0].dtype != counts.dtype):
+            p = self._rows_probabilities(counts)
+            if type(counts) is np.ndarray and counts.ndim == 2:
+                self._probabilities_cache = (counts.copy(), p.copy())
+            return p
+        seen, p = cache
+        changed = np.flatnonzero((counts != seen).any(axis=1))
+        if changed.size:
+            rows = counts[changed]
+            p[changed] = self._rows_probabilities(rows)
+            seen[changed] = rows
+        return p.copy()
 
     def update(self, situation, action):
         """Eq. 9 for the observed virtual action `action` (index) in situation `situation`."""
