@@ -3,7 +3,11 @@ after a warm-up, on one core unless it says otherwise, measured in one run.
 
 Keys of the JSON object (`--json`): physics_rtf, env_step_ratio, closed_loop_rtf,
 closed_loop_fraction, decision_ms {"1".."4"}, filter_update_ms, render_fps, table1_s,
-study_scaling, and notes (why a figure is null). `quick=True` shrinks every measurement to a
+study_scaling, cruising_physics_rtf, and notes (why a figure is null).
+
+physics_rtf, the limit, is bare mj_step on the states of the closed loop's own games (their
+contacts, P pushing E, cost about twice the steps of a quiet scene); cruising_physics_rtf is the
+same scene with few contacts, for comparison with other simulators' figures. `quick=True` shrinks every measurement to a
 smoke test (CI), whose figures are not the benchmark's.
 """
 
@@ -49,8 +53,9 @@ def _cruising_env():
     return env
 
 
-def physics_rtf(quick=False):
-    """Simulated seconds per wall second of bare mj_step on the game's scene (E dribbling)."""
+def cruising_physics_rtf(quick=False):
+    """Simulated seconds per wall second of bare mj_step on the scene with E circling with the
+    ball and P parked: few contacts, the cheapest the scene steps."""
     env = _cruising_env()
     model, data = env.physics.model.ptr, env.physics.data.ptr
     steps = 200 if quick else _PHYSICS_STEPS
@@ -97,11 +102,10 @@ def env_step_ratio(quick=False):
     return env_s / bare_s
 
 
-def closed_loop_rtf(quick=False):
-    """Simulated seconds per wall second of whole games: the task, the rule-based evader, the
-    default noise, a CTRV UKF and self_adaptive with k = 1, over the Table 1 start angles."""
+def _closed_loop_games(quick):
+    """The closed loop's games: (envs, a fresh pursuer factory, rounds)."""
     from estimation import filters, noise
-    from pursuit_mj import game, pursuers, suite
+    from pursuit_mj import pursuers, suite
 
     def ukf():
         return filters.make("ctrv_ukf", dt=scenario.CONTROL_PERIOD_S,
@@ -111,16 +115,47 @@ def closed_loop_rtf(quick=False):
 
     angles = scenario.TABLE1_START_ANGLES_RAD[::5] if quick else scenario.TABLE1_START_ANGLES_RAD
     envs = [suite.load("intercept", "dribble", task_kwargs={"start_angle": a}) for a in angles]
-    pursuer = pursuers.make("self_adaptive", horizon=1, evader_filter=ukf)
+    return envs, lambda: pursuers.make("self_adaptive", horizon=1, evader_filter=ukf), \
+        (1 if quick else 5)
+
+
+def closed_loop(quick=False):
+    """Whole games (the task, the rule-based evader, the default noise, a CTRV UKF and
+    self_adaptive with k = 1, over the Table 1 start angles), timed; then the same games
+    replayed (deterministic: the same seeds and a fresh pursuer in the same order), each cycle's
+    physics steps timed bare from a copy of its state. Returns (closed-loop rtf, physics rtf):
+    simulated seconds per wall second of the whole loop, and of mj_step alone in those games."""
+    from pursuit_mj import game
+
+    envs, make_pursuer, rounds = _closed_loop_games(quick)
+    pursuer = make_pursuer()
     simulated = wall = 0.0
-    for round_ in range(1 if quick else 5):
+    for round_ in range(rounds):
         for env in envs:
             env.task.seed(round_)
             started = time.perf_counter()
             result = game.run_game(env, pursuer)
             wall += time.perf_counter() - started
             simulated += result.duration
-    return simulated / wall
+    pursuer = make_pursuer()
+    bare_s = 0.0
+    for round_ in range(rounds):
+        for env in envs:
+            model, data = env.physics.model.ptr, env.physics.data.ptr
+            substeps = int(round(env.control_timestep() / model.opt.timestep))
+            scratch = mujoco.MjData(model)
+            env.task.seed(round_)
+            timestep = env.reset()
+            pursuer.reset()
+            while not timestep.last():
+                action = pursuer(timestep)
+                mujoco.mj_copyData(scratch, model, data)
+                timestep = env.step(action)
+                scratch.ctrl[:] = data.ctrl
+                started = time.perf_counter()
+                mujoco.mj_step(model, scratch, substeps)
+                bare_s += time.perf_counter() - started
+    return simulated / wall, simulated / bare_s
 
 
 def decision_ms(quick=False):
@@ -167,9 +202,9 @@ def filter_update_ms(quick=False):
 
 
 MEASUREMENTS = {
-    "physics_rtf": physics_rtf,
+    "closed_loop": closed_loop,
+    "cruising_physics_rtf": cruising_physics_rtf,
     "env_step_ratio": env_step_ratio,
-    "closed_loop_rtf": closed_loop_rtf,
     "decision_ms": decision_ms,
     "filter_update_ms": filter_update_ms,
     "render_fps": render_fps,
@@ -194,10 +229,14 @@ def run(quick=False, only=None, progress=False):
     for key in tqdm(keys, desc="bench", unit="figure", disable=not progress):
         measure = MEASUREMENTS[key]
         try:
-            results[key] = measure(quick=quick)
+            value = measure(quick=quick)
         except Exception as error:  # noqa: BLE001 - a figure that fails is reported, not fatal
-            results[key] = None
+            value = None
             notes[key] = f"{type(error).__name__}: {error}"
+        if key == "closed_loop":
+            results["closed_loop_rtf"], results["physics_rtf"] = value or (None, None)
+        else:
+            results[key] = value
     if "physics_rtf" in results and "closed_loop_rtf" in results:
         if results["physics_rtf"] and results["closed_loop_rtf"]:
             results["closed_loop_fraction"] = results["closed_loop_rtf"] / results["physics_rtf"]

@@ -10,7 +10,8 @@ from pursuit_mj import bench, cli
 from pursuit_mj.pursuers import timing
 
 KEYS = {"physics_rtf", "env_step_ratio", "closed_loop_rtf", "closed_loop_fraction",
-        "decision_ms", "filter_update_ms", "render_fps", "table1_s", "study_scaling", "notes"}
+        "decision_ms", "filter_update_ms", "render_fps", "table1_s", "study_scaling", "notes",
+        "cruising_physics_rtf"}
 
 
 @pytest.fixture(scope="module")

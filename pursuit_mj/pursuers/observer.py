@@ -130,9 +130,11 @@ class Observer:
                                            delay_cycles=delay_e if fresh_e else 0)
             self.evader_estimate = estimate if estimate is not None else self.evader_estimate
             self._evader_mean = _mean(estimate, self._evader_mean)
+            # While E dribbles, E's filter is P's view of the ball too, and the ball's filter
+            # restarts at the shot: tracking the ball before then would be dead work.
             if self._had_ball and not has_ball:
                 self._restart_ball(z_b, delay_b)
-            else:
+            elif not has_ball:
                 estimate = self._ball.update(z_b if fresh_b else None,
                                              delay_cycles=delay_b if fresh_b else 0)
                 self._ball_mean = _mean(estimate, self._ball_mean)
