@@ -140,6 +140,13 @@ def _build():
     table1.add_argument("--quiet", action="store_true", help="no progress bar")
     table1.set_defaults(run=_table1)
 
+    from pursuit_mj.study import command as study_command
+
+    study = commands.add_parser("noise-study", help="an estimation-noise study from a TOML file: "
+                                "resumable, on every core or a Ray cluster")
+    study_command.add_arguments(study)
+    study.set_defaults(run=study_command.from_args)
+
     bench = commands.add_parser("bench", help="the benchmarks: speed against the physics limit")
     bench.add_argument("--json", action="store_true", help="one JSON object on stdout")
     bench.add_argument("--quick", action="store_true",
@@ -169,7 +176,7 @@ def main(argv=None):
     parser = _build()
     args = parser.parse_args(argv)
     try:
-        args.run(args)
+        status = args.run(args)
     except KeyboardInterrupt:
         print(f"{parser.prog} {args.command}: interrupted", file=sys.stderr)
         return 130
@@ -179,7 +186,7 @@ def main(argv=None):
         message = str(error).splitlines()[0] if str(error) else type(error).__name__
         print(f"{parser.prog} {args.command}: error: {message}", file=sys.stderr)
         return 2
-    return 0
+    return status or 0
 
 
 if __name__ == "__main__":

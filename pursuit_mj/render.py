@@ -7,9 +7,10 @@ written under a temporary name and renamed when complete.
 
 import os
 import pathlib
-import tempfile
 
 import numpy as np
+
+from pursuit_mj import atomic
 
 FORMATS = ("mp4", "gif")
 _EGL_HELP = ("headless rendering failed with MUJOCO_GL={gl!r}: {error}. On Debian or Ubuntu "
@@ -89,10 +90,7 @@ def write_video(frames, path, fps, fmt=None):
     if fmt == "mp4" and (frames[0].shape[0] % 2 or frames[0].shape[1] % 2):
         raise ValueError("MP4 (libx264, yuv420p) needs an even width and height, got "
                          f"{frames[0].shape[1]}x{frames[0].shape[0]}")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".{fmt}", dir=path.parent)
-    os.close(handle)
-    try:
+    with atomic.replacing(path, suffix=f".{fmt}") as temporary:
         if fmt == "mp4":
             with imageio.get_writer(temporary, format="FFMPEG", fps=fps, codec="libx264",
                                     pixelformat="yuv420p", macro_block_size=1) as writer:
@@ -100,10 +98,6 @@ def write_video(frames, path, fps, fmt=None):
                     writer.append_data(frame)
         else:
             imageio.mimsave(temporary, frames, format="GIF", duration=1000.0 / fps, loop=0)
-        os.replace(temporary, path)
-    finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
     return path
 
 

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from pursuit_mj import scenario
+from pursuit_mj import atomic, scenario
 
 FILES = ("config.json", "table1.md", "games.csv", "cumulative_wins.png", "paths.png",
          "trajectories.npz")
@@ -201,45 +201,27 @@ def write_results(out, config, rows, results):
     writer = csv.DictWriter(buffer, fieldnames=CSV_COLUMNS, lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    atomic_write(out / "games.csv", buffer.getvalue())
-    atomic_write(out / "table1.md", markdown(config, rows))
+    atomic.write_text(out / "games.csv", buffer.getvalue())
+    atomic.write_text(out / "table1.md", markdown(config, rows))
     for (angle_index, name), (_, table, _) in sorted(results.items()):
         if table is not None:
             angle = config.angles[angle_index]
-            atomic_write(out / "preferences" / f"{name}_angle_{angle:g}.json", table)
+            atomic.write_text(out / "preferences" / f"{name}_angle_{angle:g}.json", table)
     trajectories = {f"{config.angles[a]:g}/{name}/{game}/{key}": value
                     for (a, name), (_, _, kept) in results.items()
                     for game, arrays in kept.items() for key, value in arrays.items()}
-    atomic_save(out / "trajectories.npz", lambda f: np.savez_compressed(f, **trajectories))
-    atomic_save(out / "cumulative_wins.png", lambda f: plots.cumulative_wins(config, rows, f))
-    atomic_save(out / "paths.png", lambda f: plots.table1_paths(config, trajectories, f))
+    atomic.save(out / "trajectories.npz", lambda f: np.savez_compressed(f, **trajectories))
+    atomic.save(out / "cumulative_wins.png", lambda f: plots.cumulative_wins(config, rows, f))
+    atomic.save(out / "paths.png", lambda f: plots.table1_paths(config, trajectories, f))
     for (angle_index, name), (rows_, _, kept) in sorted(results.items()):
         angle = config.angles[angle_index]
         for game_number, arrays in kept.items():
             row = rows_[game_number - 1]
             title = (f"{name}, start angle {angle:g} rad, game {game_number}: {row['outcome']} "
                      f"after {row['duration_s']:.1f} s")
-            atomic_save(out / "paths" / f"angle_{angle:g}_{name}_game_{game_number}.png",
+            atomic.save(out / "paths" / f"angle_{angle:g}_{name}_game_{game_number}.png",
                         lambda f, a=arrays, t=title: plots.plot_game(a, f, t))
-    atomic_write(out / "config.json", json.dumps(config.to_dict(), indent=2) + "\n")
-
-
-def atomic_write(path, text):
-    atomic_save(path, lambda f: f.write(text.encode()))
-
-
-def atomic_save(path, save):
-    """Calls save(file) on a temporary file beside `path`, then renames it to `path`."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(handle, "wb") as file:
-            save(file)
-        os.replace(temporary, path)
-    finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
+    atomic.write_text(out / "config.json", json.dumps(config.to_dict(), indent=2) + "\n")
 
 
 def won_games(rows, angle, pursuer):

@@ -1,0 +1,190 @@
+"""Where a study's units of work run: `local` (a process pool over the cores, the default) or
+`ray` (a Ray cluster: joined at an address, or started on this machine).
+
+    for unit, rows, timings in backend.run(units):   # in the order the units finish
+        store.write_unit(rows, timings, run_id)       # the parent is the only writer
+
+Each unit is played whole by one worker (`games.play_unit`), which sends its rows back; the
+results do not depend on the backend, the number of workers or the order of play. A worker
+process that dies (a crash in native code, the out-of-memory killer) fails only the chain it
+was playing: that chain's games are stored as failed with the reason and the rest go on.
+"""
+
+import concurrent.futures
+import multiprocessing
+import os
+from concurrent.futures.process import BrokenProcessPool
+
+from pursuit_mj.study import games as games_mod
+
+NAMES = ("local", "ray")          # command.BACKENDS repeats them
+_DIED = ("the worker process died while playing this chain (a crash in native code or a "
+         "signal); replayed alone, it died again")
+
+
+def _play(unit, games):
+    return games_mod.play_unit(unit, games)
+
+
+def _failed(unit, error):
+    """(rows, timings) marking every game of the unit as failed with `error`."""
+    rows = games_mod.failed_rows(unit, error)
+    return rows, [{"cell_id": r["cell_id"], "chain": r["chain"], "game": r["game"],
+                   "wall_s": 0.0} for r in rows]
+
+
+def _warm(_):
+    """Imports what a game needs, so that a timed run does not count the workers' start-up."""
+    from pursuit_mj import game, pursuers, suite  # noqa: F401
+    return os.getpid()
+
+
+def make(name, workers, address=None, games=None):
+    """The backend called `name` (one of NAMES) with `workers` worker processes (for ray, the
+    CPUs of a local cluster; a joined cluster uses its own); games: what plays a unit
+    (games.Games() by default)."""
+    if name == "local":
+        return LocalBackend(workers, games)
+    if name == "ray":
+        return RayBackend(workers, address, games)
+    raise ValueError(f"unknown backend {name!r}; choose one of {', '.join(NAMES)}")
+
+
+class LocalBackend:
+    """A pool of `workers` processes from the forkserver context (MuJoCo and fork do not mix
+    well). At most 2 x `workers` units are in flight (one running and one waiting per worker,
+    so that no worker waits for the parent), so that when a worker dies the suspects are few:
+    they are replayed one by one in a pool of their own to find the one that kills its
+    worker."""
+
+    name = "local"
+
+    def __init__(self, workers, games=None):
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
+        self.workers = workers
+        self.games = games_mod.Games() if games is None else games
+        self._context = multiprocessing.get_context("forkserver")
+        self._pool = None
+
+    def _new_pool(self, workers):
+        return concurrent.futures.ProcessPoolExecutor(workers, mp_context=self._context)
+
+    def start(self):
+        """Starts the pool and has every worker import the game (idempotent)."""
+        if self._pool is None:
+            self._pool = self._new_pool(self.workers)
+            list(self._pool.map(_warm, range(self.workers)))
+        return self
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def run(self, units):
+        """Yields (unit, rows, timings) for each unit, as they finish. A pool started before
+        (`start`) stays up for the next run until `close`; one started here closes at the end."""
+        owned = self._pool is None
+        pending = list(reversed(units))
+        try:
+            while pending:
+                self.start()
+                in_flight = {}
+                try:
+                    while pending or in_flight:
+                        while pending and len(in_flight) < 2 * self.workers:
+                            unit = pending.pop()
+                            in_flight[self._pool.submit(_play, unit, self.games)] = unit
+                        done, _ = concurrent.futures.wait(
+                            in_flight, return_when=concurrent.futures.FIRST_COMPLETED)
+                        for future in done:
+                            unit = in_flight[future]
+                            try:
+                                rows, timings = future.result()
+                            except BrokenProcessPool:
+                                raise
+                            except Exception as error:  # noqa: BLE001 - e.g. unpicklable
+                                rows, timings = _failed(unit, f"{type(error).__name__}: {error}")
+                            del in_flight[future]
+                            yield unit, rows, timings
+                except BrokenProcessPool:
+                    suspects = list(in_flight.values())
+                    self._pool.shutdown(wait=True, cancel_futures=True)
+                    self._pool = None
+                    for unit in suspects:
+                        yield (unit, *self._alone(unit))
+        finally:
+            if owned:
+                self.close()
+
+    def _alone(self, unit):
+        """Plays one unit in a pool of its own; gives its rows, or failed rows if it kills
+        its worker again."""
+        pool = self._new_pool(1)
+        try:
+            return pool.submit(_play, unit, self.games).result()
+        except BrokenProcessPool:
+            return _failed(unit, _DIED)
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+class RayBackend:
+    """Ray tasks, one per unit (num_cpus=1, no retries: a retry would replay the same chain).
+    address (or the RAY_ADDRESS environment variable) joins an existing cluster; without one a
+    local cluster of `workers` CPUs is started and shut down again. Needs the `cluster` extra
+    (pip install .[cluster])."""
+
+    name = "ray"
+
+    def __init__(self, workers, address=None, games=None):
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
+        self.workers = workers
+        self.address = address or os.environ.get("RAY_ADDRESS") or None
+        self.games = games_mod.Games() if games is None else games
+        self._started = False
+
+    def start(self):
+        try:
+            import ray
+        except ImportError:
+            raise RuntimeError("the ray backend needs Ray: pip install '.[cluster]' (or "
+                               "pip install ray); --backend local needs nothing more") from None
+        if not ray.is_initialized():
+            if self.address:
+                ray.init(address=self.address, log_to_driver=False)
+            else:
+                ray.init(num_cpus=self.workers, include_dashboard=False, log_to_driver=False)
+                self._started = True
+        return self
+
+    def close(self):
+        if self._started:
+            import ray
+            ray.shutdown()
+            self._started = False
+
+    def run(self, units):
+        """Yields (unit, rows, timings) for each unit, as they finish."""
+        import ray
+
+        self.start()
+        try:
+            task = ray.remote(num_cpus=1, max_retries=0)(_play)
+            games = ray.put(self.games)
+            refs = {task.remote(unit, games): unit for unit in units}
+            while refs:
+                done, _ = ray.wait(list(refs), num_returns=1)
+                for ref in done:
+                    unit = refs.pop(ref)
+                    try:
+                        rows, timings = ray.get(ref)
+                    except ray.exceptions.RayError as error:
+                        first = str(error).splitlines()[0] if str(error) else ""
+                        rows, timings = _failed(
+                            unit, f"the Ray task died: {type(error).__name__}: {first}")
+                    yield unit, rows, timings
+        finally:
+            self.close()

@@ -1,0 +1,182 @@
+"""`pursuit-mj noise-study STUDY.toml --out DIR [--workers N] [--backend local|ray]`.
+
+Runs what the study's database in DIR lacks (all of it the first time; after an interruption,
+only the missing chains), then writes the report and any exports. `main` is what the console
+script calls; `run_study` the same for programs, with a pluggable `games`.
+"""
+
+import dataclasses
+import os
+import pathlib
+import sys
+import time
+
+from pursuit_mj.study import store
+
+EXPORTS = ("csv", "parquet")
+DESCRIPTION = ("Play a noise study: the grid of games a TOML file describes, stored game by game "
+               "in DIR/study.sqlite (a run stopped at any point resumes where it was), then "
+               "report it (DIR/report.md and plots).")
+BACKENDS = ("local", "ray")       # backends.NAMES, kept here so that --help imports no game
+
+
+@dataclasses.dataclass
+class StudyRun:
+    """What a run did: games played now, games stored in all, failed games stored, the wall
+    time of this run (s), the report's summary, and notes (e.g. a database moved aside)."""
+    played: int
+    stored: int
+    failed: int
+    wall_s: float
+    summary: dict
+    notes: list
+
+
+def _check_workers(workers):
+    if workers is None:
+        return os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"--workers must be a whole number >= 1, got {workers!r}")
+    return workers
+
+
+def _check_exports(export):
+    if export is None:
+        return ()
+    formats = (export,) if isinstance(export, str) else tuple(export)
+    formats = tuple(f.strip() for part in formats for f in part.split(",") if f.strip())
+    for name in formats:
+        if name not in EXPORTS:
+            raise ValueError(f"--export {name!r}: choose from {', '.join(EXPORTS)} "
+                             "(comma-separated)")
+    if "parquet" in formats and not store.parquet_available():
+        # Said before the study runs, not after: nothing is played for an export that fails.
+        raise store.StoreError(store.NO_PYARROW)
+    return formats
+
+
+def _progress(total, initial, enabled):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, unit=" games", desc="noise-study",
+                disable=not enabled, dynamic_ncols=True, smoothing=0.1)
+
+
+def run_study(study, out, workers=None, backend="local", force=False, address=None,
+              progress=True, games=None):
+    """Runs the study (a config.Study) into `out` and writes its report; gives a StudyRun.
+    games: what plays a unit (games.Games(), the real game, by default)."""
+    out = pathlib.Path(out)
+    workers = _check_workers(workers)
+    if backend not in BACKENDS:
+        raise ValueError(f"--backend {backend!r}: choose one of {', '.join(BACKENDS)}")
+    started = time.perf_counter()
+    with store.lock(out):
+        return _run_locked(study, out, workers, backend, force, address, progress, games,
+                           started)
+
+
+def _run_locked(study, out, workers, backend, force, address, progress, games, started):
+    from pursuit_mj.study import backends, report
+
+    database, note = store.Store.open(out, study, force=force)
+    notes = [note] if note else []
+    played = 0
+    with database:
+        units = database.missing_units(study.units())
+        if units:
+            runner = backends.make(backend, workers, address=address, games=games)
+            run_id = database.start_run(backend, workers)
+            bar = _progress(study.total_games, database.count(), progress)
+            try:
+                for _, rows, timings in runner.run(units):
+                    added = database.write_unit(rows, timings, run_id)
+                    played += added
+                    bar.update(added)
+            finally:
+                bar.close()
+                database.finish_run(run_id, played)
+        summary = report.write(study, database, out)
+        stored = database.count()
+    return StudyRun(played, stored, len(summary["failed"]), time.perf_counter() - started,
+                    summary, notes)
+
+
+def write_exports(out, formats):
+    """Writes DIR/games.csv and/or DIR/games.parquet from the database in `out`."""
+    path = pathlib.Path(out) / store.FILENAME
+    store.check(path)
+    with store.Store(path) as database:
+        for name in formats:
+            if name == "csv":
+                database.export_csv(pathlib.Path(out) / "games.csv")
+            else:
+                database.export_parquet(pathlib.Path(out) / "games.parquet")
+
+
+def main(study_path, out, workers=None, backend="local", force=False, export=None,
+         address=None, progress=True):
+    """The `noise-study` command. Gives the exit status: 0 when every game played, 1 when some
+    failed (listed in the report and on stderr). Bad input raises ValueError (config.StudyError)
+    or RuntimeError (store.StoreError) with a one-line message, before anything stored is
+    touched."""
+    from pursuit_mj.study import config
+
+    formats = _check_exports(export)
+    study = config.load(study_path)
+    result = run_study(study, out, workers=workers, backend=backend, force=force,
+                       address=address, progress=progress)
+    for note in result.notes:
+        print(f"noise-study: {note}", file=sys.stderr)
+    write_exports(out, formats)
+    out = pathlib.Path(out)
+    print(f"noise-study {study.name}: {result.played} games played now, {result.stored} of "
+          f"{study.total_games} stored in {out / store.FILENAME} ({result.wall_s:.1f} s); "
+          f"report {out / 'report.md'}" + "".join(
+              f"; {out / ('games.' + f)}" for f in formats))
+    if result.failed:
+        print(f"noise-study: {result.failed} game(s) failed; first: "
+              f"{result.summary['failed'][0]['error']} (all listed in {out / 'report.md'})",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+def add_arguments(parser):
+    """Adds the noise-study arguments to an argparse parser (the console script's sub-command
+    and `python -m pursuit_mj.study` share them)."""
+    parser.add_argument("study", metavar="STUDY.toml", help="the study file (see examples/)")
+    parser.add_argument("--out", required=True, metavar="DIR",
+                        help="the study's directory: database, report, exports")
+    parser.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                        help="worker processes (default: every core)")
+    parser.add_argument("--backend", choices=BACKENDS, default="local",
+                        help="local: a process pool; ray: a Ray cluster (pip install .[cluster])")
+    parser.add_argument("--address", default=None, metavar="HOST:PORT",
+                        help="Ray cluster to join (default: $RAY_ADDRESS, else a local one)")
+    parser.add_argument("--export", default=None, metavar="csv[,parquet]",
+                        help="also write DIR/games.csv and/or DIR/games.parquet (needs pyarrow)")
+    parser.add_argument("--force", action="store_true",
+                        help="run even if DIR holds another study's database (it is moved aside)")
+    parser.add_argument("--no-progress", dest="progress", action="store_false",
+                        help="no progress bar")
+    return parser
+
+
+def from_args(args):
+    """Runs main() with parsed arguments; gives its exit status."""
+    return main(args.study, args.out, workers=args.workers, backend=args.backend,
+                force=args.force, export=args.export, address=args.address,
+                progress=args.progress)
+
+
+def _positive_int(text):
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {value}")
+    return value

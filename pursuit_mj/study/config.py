@@ -1,0 +1,487 @@
+"""A noise study read from a TOML file: its schema, its validation and its grid of cells.
+
+    study = config.load("examples/small-study.toml")
+    study.cells()        # every combination of the grid, in a fixed order
+    study.units()        # the units of work: (cell, chain), each a chain of learning games
+
+The file (every table and key is listed in `SCHEMA`; units in the key names' comments):
+
+    [study]   name, description, seed
+    [games]   task ("dribble", "shot", "random"), start_angles (rad; not with "random"),
+              games_per_chain, chains_per_cell, time_limit_s
+    [noise]   vary ("stage.parameter" or a list of them), levels (the values they take),
+              filter_assumes ("actual": the filter is told the noise it gets; "nominal": the
+              stages' values as written, whatever the level), and one sub-table per stage,
+              applied in the order written: [noise.gaussian_pose] sigma_xy (m), sigma_theta
+              (rad); [noise.dropout] p; [noise.latency] n_cycles; [noise.outliers] p,
+              jump_xy (m), jump_theta (rad). No stage at all: exact views.
+    [grid]    filters, pursuers, horizons
+    [measure] identification, filter (booleans: which measures beyond the outcome)
+
+A bad file raises StudyError (a ValueError) naming the file, the line, the key and what is
+allowed. tomllib gives no positions, so the line is found by scanning the file's text: the
+table headers (`[a.b]`) are followed line by line, and the key's line is the first line
+`key =` (bare or quoted) under its table's header; a missing key points at its table's header.
+"""
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import pathlib
+import re
+import tomllib
+
+import numpy as np
+
+TASKS = ("dribble", "shot", "random")
+FILTER_ASSUMES = ("actual", "nominal")
+# Noise stages: parameter -> (type, low, high, unit). Matches estimation.noise's models.
+NOISE_STAGES = {
+    "gaussian_pose": {"sigma_xy": (float, 0.0, 5.0, "m"),
+                      "sigma_theta": (float, 0.0, math.pi, "rad")},
+    "dropout": {"p": (float, 0.0, 1.0, "probability")},
+    "latency": {"n_cycles": (int, 0, 50, "control cycles")},
+    "outliers": {"p": (float, 0.0, 1.0, "probability"), "jump_xy": (float, 0.0, 10.0, "m"),
+                 "jump_theta": (float, 0.0, math.pi, "rad")},
+}
+_OPTIONAL_STAGE_PARAMS = {("outliers", "jump_theta"): 0.0}
+
+
+class StudyError(ValueError):
+    """A study file that cannot be run: the message names the file, line, key and what is
+    allowed."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Field:
+    """One key of the schema: its type (float also takes an int), whether it is required, its
+    default, the allowed range [low, high] or choices, and for a list the element type."""
+    type: type
+    required: bool = True
+    default: object = None
+    low: float = None
+    high: float = None
+    choices: tuple = None
+    element: type = None
+    nonempty: bool = True
+
+
+SCHEMA = {
+    "study": {
+        "name": Field(str),
+        "description": Field(str, required=False, default=""),
+        "seed": Field(int, low=0, high=2**63 - 1),
+    },
+    "games": {
+        "task": Field(str, choices=TASKS),
+        "start_angles": Field(list, required=False, element=float, low=-math.pi, high=math.pi),
+        "games_per_chain": Field(int, low=1, high=10_000),
+        "chains_per_cell": Field(int, required=False, default=1, low=1, high=10_000),
+        "time_limit_s": Field(float, required=False, default=30.0, low=0.1, high=600.0),
+    },
+    "noise": {
+        "vary": Field(list, element=str),
+        "levels": Field(list, element=float),
+        "filter_assumes": Field(str, required=False, default="actual", choices=FILTER_ASSUMES),
+    },
+    "grid": {
+        "filters": Field(list, element=str),
+        "pursuers": Field(list, element=str),
+        "horizons": Field(list, required=False, default=[1], element=int, low=1, high=4),
+    },
+    "measure": {
+        "identification": Field(bool, required=False, default=True),
+        "filter": Field(bool, required=False, default=True),
+    },
+}
+_REQUIRED_TABLES = ("study", "games", "noise", "grid")
+
+
+@dataclasses.dataclass(frozen=True)
+class Cell:
+    """One combination of the grid. noise: the stages at this level, ((stage, ((param, value),
+    ...)), ...), applied in order; assumed_noise: what the filter is told, in the same form.
+    start_angle_rad is None for the `random` task, horizon None for a steering law."""
+    task: str
+    start_angle_rad: float
+    noise_level: float
+    noise: tuple
+    assumed_noise: tuple
+    filter: str
+    pursuer: str
+    horizon: int
+    time_limit_s: float
+
+    def key(self):
+        """A JSON-able dict of everything that decides this cell's games."""
+        return {"task": self.task, "start_angle_rad": self.start_angle_rad,
+                "noise_level": self.noise_level, "noise": [[s, dict(p)] for s, p in self.noise],
+                "assumed_noise": [[s, dict(p)] for s, p in self.assumed_noise],
+                "filter": self.filter, "pursuer": self.pursuer, "horizon": self.horizon,
+                "time_limit_s": self.time_limit_s}
+
+    @property
+    def cell_id(self):
+        """A short stable name of the cell: 16 hex digits of the SHA-256 of its key."""
+        return digest(self.key())[:16]
+
+    def start_key(self):
+        """The start condition alone (task and angle): what a game's seed depends on."""
+        return f"{self.task}:{self.start_angle_rad!r}"
+
+
+@dataclasses.dataclass(frozen=True)
+class Unit:
+    """A unit of work: chain `chain` of `cell`, `games` games in a row with one pursuer, so that
+    learned preferences carry over; seeds from `study_seed`."""
+    cell: Cell
+    chain: int
+    games: int
+    study_seed: int
+    identification: bool
+    filter_measures: bool
+
+    def seed(self, game):
+        """The seed of game `game` (0-based) of this chain."""
+        return game_seed(self.study_seed, self.cell.start_key(), self.chain, game)
+
+
+def game_seed(study_seed, start_key, chain, game):
+    """A game's seed (an int < 2**32) from np.random.SeedSequence of (study seed, start, chain,
+    game index). It does not depend on the filter, pursuer, horizon or noise level, so every
+    cell with the same start plays the same games, noise draws included (common random
+    numbers: the cells differ only in what the grid varies), and never on the order of play."""
+    start = int.from_bytes(hashlib.sha256(start_key.encode()).digest()[:4], "big")
+    return int(np.random.SeedSequence([study_seed, start, chain, game]).generate_state(1)[0])
+
+
+def digest(value):
+    """SHA-256 hex digest of the canonical JSON of value."""
+    return hashlib.sha256(json.dumps(value, sort_keys=True, separators=(",", ":"))
+                          .encode()).hexdigest()
+
+
+@dataclasses.dataclass(frozen=True)
+class Study:
+    """A validated study. `path` is the file it came from (for messages only)."""
+    path: str
+    name: str
+    description: str
+    seed: int
+    task: str
+    start_angles: tuple
+    games_per_chain: int
+    chains_per_cell: int
+    time_limit_s: float
+    noise_stages: tuple      # ((stage, {param: value}), ...) as written
+    vary: tuple              # (("stage", "param"), ...)
+    levels: tuple
+    filter_assumes: str
+    filters: tuple
+    pursuers: tuple
+    horizons: tuple
+    identification: bool
+    filter_measures: bool
+
+    def cells(self):
+        """Every cell, in the order noise level, filter, pursuer, horizon, start angle."""
+        from pursuit_mj import pursuers
+
+        starts = (None,) if self.task == "random" else self.start_angles
+        cells = []
+        for level, name, pursuer in itertools.product(self.levels, self.filters, self.pursuers):
+            # A steering law has no horizon: one cell, horizon None, whatever the grid lists.
+            horizons = self.horizons if pursuer in pursuers.PREDICTIVE else (None,)
+            for horizon, angle in itertools.product(horizons, starts):
+                cells.append(Cell(self.task, angle, level, self.noise_at(level),
+                                  self.noise_stages if self.filter_assumes == "nominal"
+                                  else self.noise_at(level),
+                                  name, pursuer, horizon, self.time_limit_s))
+        return cells
+
+    def noise_at(self, level):
+        """The noise stages with every varied parameter set to `level`."""
+        stages = []
+        for stage, params in self.noise_stages:
+            params = dict(params)
+            for s, p in self.vary:
+                if s == stage:
+                    params[p] = int(level) if NOISE_STAGES[s][p][0] is int else float(level)
+            stages.append((stage, tuple(sorted(params.items()))))
+        return tuple(stages)
+
+    def units(self):
+        """Every unit of work: each cell's chains."""
+        return [Unit(cell, chain, self.games_per_chain, self.seed, self.identification,
+                     self.filter_measures)
+                for cell in self.cells() for chain in range(self.chains_per_cell)]
+
+    @property
+    def total_games(self):
+        return len(self.cells()) * self.chains_per_cell * self.games_per_chain
+
+    def key(self):
+        """What decides the results (name and description do not): a JSON-able dict."""
+        return {"seed": self.seed, "games_per_chain": self.games_per_chain,
+                "chains_per_cell": self.chains_per_cell, "identification": self.identification,
+                "filter": self.filter_measures, "cells": [c.key() for c in self.cells()]}
+
+    def digest(self):
+        return digest(self.key())
+
+    def describe(self):
+        """A JSON-able dict of the whole study as read, for the database and the report."""
+        return {"name": self.name, "description": self.description, "seed": self.seed,
+                "task": self.task, "start_angles": list(self.start_angles),
+                "games_per_chain": self.games_per_chain, "chains_per_cell": self.chains_per_cell,
+                "time_limit_s": self.time_limit_s,
+                "noise": {"stages": [[s, dict(p)] for s, p in self.noise_stages],
+                          "vary": [f"{s}.{p}" for s, p in self.vary],
+                          "levels": list(self.levels), "filter_assumes": self.filter_assumes},
+                "filters": list(self.filters), "pursuers": list(self.pursuers),
+                "horizons": list(self.horizons), "identification": self.identification,
+                "filter_measures": self.filter_measures}
+
+
+# Reading -------------------------------------------------------------------------------------
+
+_HEADER = re.compile(r"^\s*\[\[?\s*([^\]]+?)\s*\]\]?\s*(#.*)?$")
+_KEY = re.compile(r"""^\s*("([^"]*)"|'([^']*)'|[A-Za-z0-9_-]+)\s*=""")
+
+
+def locate(text, table, key=None):
+    """The 1-based line of `key` under the header of `table` (a dotted name, "" for the top
+    level), or of the header itself when key is None or not written; None if neither is found."""
+    current, header_line, found = "", None, None
+    for number, line in enumerate(text.splitlines(), start=1):
+        header = _HEADER.match(line)
+        if header:
+            current = ".".join(part.strip().strip('"').strip("'")
+                               for part in header.group(1).split("."))
+            if current == table and header_line is None:
+                header_line = number
+            continue
+        if current != table or key is None:
+            continue
+        match = _KEY.match(line)
+        if match:
+            name = match.group(2) if match.group(2) is not None else (
+                match.group(3) if match.group(3) is not None else match.group(1))
+            if name == key:
+                found = number
+                break
+    return found if found is not None else header_line
+
+
+class _Reader:
+    def __init__(self, path, text):
+        self.path, self.text = path, text
+
+    def fail(self, table, key, message):
+        line = locate(self.text, table, key)
+        where = f"{self.path}:{line}" if line else str(self.path)
+        name = (f"[{table}] {key}" if table else key) if key else (f"[{table}]" if table else
+                                                                   "top level")
+        raise StudyError(f"{where}: {name}: {message}")
+
+    def table(self, data, table, required=True):
+        value = data.get(table)
+        if value is None:
+            if required:
+                self.fail("", None, f"missing table [{table}]")
+            return {}
+        if not isinstance(value, dict):
+            self.fail("", table, f"must be a table [{table}], got {_type_name(value)}")
+        return value
+
+    def fields(self, table, data, schema):
+        for key in data:
+            if key not in schema:
+                self.fail(table, key, f"unknown key; allowed keys: {', '.join(schema)}")
+        out = {}
+        for key, field in schema.items():
+            if key not in data:
+                if field.required:
+                    line = locate(self.text, table)
+                    where = f"{self.path}:{line}" if line else str(self.path)
+                    raise StudyError(f"{where}: [{table}] {key}: missing (required)")
+                out[key] = field.default
+                continue
+            out[key] = self.value(table, key, data[key], field)
+        return out
+
+    def value(self, table, key, value, field):
+        if field.type is list:
+            if not isinstance(value, list):
+                self.fail(table, key, f"must be a list of {_type_word(field.element)}, "
+                                      f"got {_type_name(value)}")
+            if field.nonempty and not value:
+                self.fail(table, key, "must not be empty")
+            items = [self.scalar(table, key, item, field.element, field, index)
+                     for index, item in enumerate(value)]
+            if len(set(map(repr, items))) != len(items):
+                self.fail(table, key, f"holds a value twice: {value!r}")
+            return items
+        return self.scalar(table, key, value, field.type, field)
+
+    def scalar(self, table, key, value, kind, field, index=None):
+        what = "" if index is None else f"{key}[{index}] "
+        ok = (isinstance(value, bool) if kind is bool else
+              isinstance(value, (int, float)) and not isinstance(value, bool) if kind is float else
+              isinstance(value, int) and not isinstance(value, bool) if kind is int else
+              isinstance(value, kind))
+        if not ok:
+            self.fail(table, key, f"{what}must be {_type_word(kind)}, got {_type_name(value)} "
+                                  f"{value!r}")
+        if kind is float:
+            value = float(value)
+            if not math.isfinite(value):
+                self.fail(table, key, f"{what}must be finite, got {value!r}")
+        if field.choices is not None and value not in field.choices:
+            self.fail(table, key, f"{what}must be one of {', '.join(field.choices)}; "
+                                  f"got {value!r}")
+        if kind in (int, float) and not _in_range(value, field.low, field.high):
+            self.fail(table, key, f"{what}must lie in [{field.low}, {field.high}], got "
+                                  f"{value!r}")
+        return value
+
+
+def _in_range(value, low, high):
+    return (low is None or value >= low) and (high is None or value <= high)
+
+
+def _type_word(kind):
+    return {float: "a number", int: "a whole number", str: "a string", bool: "true or false",
+            list: "a list"}.get(kind, kind.__name__)
+
+
+def _type_name(value):
+    return {bool: "a boolean", int: "a whole number", float: "a number", str: "a string",
+            list: "a list", dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def load(path):
+    """Reads and validates the study file at `path`; gives a Study or raises StudyError."""
+    path = pathlib.Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise StudyError(f"{path}: cannot read the study file: {error.strerror or error}") from None
+    except UnicodeDecodeError:
+        raise StudyError(f"{path}: not a UTF-8 text file") from None
+    return parse(text, str(path))
+
+
+def parse(text, path="<study>"):
+    """Validates the TOML text of a study (path names it in messages); gives a Study."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise StudyError(f"{path}: not valid TOML: {error}") from None
+    reader = _Reader(path, text)
+    for table in data:
+        if table not in SCHEMA:
+            if isinstance(data[table], dict):
+                reader.fail(table, None, f"unknown table; allowed tables: {', '.join(SCHEMA)}")
+            reader.fail("", table, f"unknown key; allowed tables: {', '.join(SCHEMA)}")
+    tables = {name: reader.table(data, name, required=name in _REQUIRED_TABLES) for name in SCHEMA}
+    noise_data = dict(tables["noise"])
+    if isinstance(noise_data.get("vary"), str):        # one parameter, written without a list
+        noise_data["vary"] = [noise_data["vary"]]
+    stage_tables = {k: v for k, v in noise_data.items() if isinstance(v, dict)}
+    for k in stage_tables:
+        del noise_data[k]
+    values = {name: reader.fields(name, noise_data if name == "noise" else tables[name],
+                                  SCHEMA[name]) for name in SCHEMA}
+    games, noise, grid = values["games"], values["noise"], values["grid"]
+
+    if games["task"] == "random":
+        if games["start_angles"] is not None:
+            reader.fail("games", "start_angles", "not allowed with task = \"random\": the "
+                                                 "random task draws its start poses")
+        angles = ()
+    else:
+        if games["start_angles"] is None:
+            line = locate(text, "games")
+            raise StudyError(f"{path}:{line}: [games] start_angles: missing (required for "
+                             f"task = {games['task']!r})")
+        angles = tuple(games["start_angles"])
+
+    stages = _stages(reader, stage_tables)
+    vary = _vary(reader, noise["vary"], stages)
+    levels = _levels(reader, noise["levels"], vary)
+    _check_names(reader, grid)
+    return Study(path=path, name=values["study"]["name"],
+                 description=values["study"]["description"], seed=values["study"]["seed"],
+                 task=games["task"], start_angles=angles,
+                 games_per_chain=games["games_per_chain"],
+                 chains_per_cell=games["chains_per_cell"], time_limit_s=games["time_limit_s"],
+                 noise_stages=stages, vary=vary, levels=levels,
+                 filter_assumes=noise["filter_assumes"], filters=tuple(grid["filters"]),
+                 pursuers=tuple(grid["pursuers"]), horizons=tuple(grid["horizons"]),
+                 identification=values["measure"]["identification"],
+                 filter_measures=values["measure"]["filter"])
+
+
+def _stages(reader, stage_tables):
+    stages = []
+    for stage, params in stage_tables.items():
+        table = f"noise.{stage}"
+        if stage not in NOISE_STAGES:
+            reader.fail(table, None, f"unknown noise stage {stage!r}; allowed stages: "
+                                     f"{', '.join(NOISE_STAGES)}")
+        spec = NOISE_STAGES[stage]
+        schema = {name: Field(kind, required=(stage, name) not in _OPTIONAL_STAGE_PARAMS,
+                              default=_OPTIONAL_STAGE_PARAMS.get((stage, name)), low=low, high=high)
+                  for name, (kind, low, high, _) in spec.items()}
+        values = reader.fields(table, params, schema)
+        stages.append((stage, tuple(sorted(values.items()))))
+    return tuple(stages)
+
+
+def _vary(reader, vary, stages):
+    present = {stage for stage, _ in stages}
+    out = []
+    for name in vary:
+        stage, _, param = name.partition(".")
+        if stage not in NOISE_STAGES or param not in NOISE_STAGES[stage]:
+            allowed = ", ".join(f"{s}.{p}" for s, ps in NOISE_STAGES.items() for p in ps)
+            reader.fail("noise", "vary", f"unknown parameter {name!r}; allowed: {allowed}")
+        if stage not in present:
+            reader.fail("noise", "vary", f"{name!r} varies stage {stage!r}, which has no table "
+                                         f"[noise.{stage}]")
+        out.append((stage, param))
+    return tuple(out)
+
+
+def _levels(reader, levels, vary):
+    for level in levels:
+        for stage, param in vary:
+            kind, low, high, unit = NOISE_STAGES[stage][param]
+            if kind is int and not float(level).is_integer():
+                reader.fail("noise", "levels", f"{stage}.{param} takes whole numbers "
+                                               f"({unit}), got {level!r}")
+            if not low <= level <= high:
+                reader.fail("noise", "levels", f"level {level!r} is out of range for "
+                                               f"{stage}.{param}: [{low}, {high}] {unit}")
+    return tuple(float(level) for level in levels)
+
+
+def _check_names(reader, grid):
+    from estimation import filters
+    from pursuit_mj import pursuers
+
+    allowed_filters = tuple(name for name in filters.NAMES if name != "ball")
+    for name in grid["filters"]:
+        if name not in allowed_filters:
+            reader.fail("grid", "filters", f"unknown filter {name!r}; allowed: "
+                                           f"{', '.join(allowed_filters)}")
+    # The oracle reads the true state from the environment it is built with, which a chain
+    # of games (a new environment each) cannot give it.
+    names = tuple(name for name in pursuers.NAMES if name != "oracle")
+    for name in grid["pursuers"]:
+        if name not in names:
+            reader.fail("grid", "pursuers", f"unknown pursuer {name!r}; allowed: "
+                                            f"{', '.join(names) or '(none installed)'}")

@@ -1,0 +1,172 @@
+"""Playing one unit of work: a chain of learning games of one cell, as database rows.
+
+A game is a pure function of its cell and its seed: the task, its noise and E all draw from the
+task's `random` (the seed), the pursuer and its filters are deterministic, and nothing reads
+global random state. A chain plays `unit.games` games in a row with one pursuer object, so what
+it learns carries from one game to the next; a chain is therefore played whole, in order, by
+one worker, and gives the same rows wherever and whenever it runs.
+
+A game that raises is recorded as failed (its error in the row) and the chain goes on with the
+next game and the same pursuer.
+
+    rows, timings = play_unit(unit)               # the real game (pursuit_mj.game.run_game)
+    rows, timings = play_unit(unit, games=Games())
+"""
+
+import math
+import time
+import traceback
+
+from pursuit_mj import scenario
+from pursuit_mj.study import measures
+
+
+def noise_model(stages):
+    """The estimation.noise model of the stages ((stage, ((param, value), ...)), ...), in order;
+    Exact() for none."""
+    from estimation import noise
+
+    models = []
+    for stage, params in stages:
+        p = dict(params)
+        if stage == "gaussian_pose":
+            models.append(noise.GaussianPose(p["sigma_xy"], p["sigma_theta"]))
+        elif stage == "dropout":
+            models.append(noise.Dropout(p["p"]))
+        elif stage == "latency":
+            models.append(noise.Latency(p["n_cycles"]))
+        elif stage == "outliers":
+            models.append(noise.Outliers(p["p"], p["jump_xy"], p.get("jump_theta", 0.0)))
+        else:
+            raise ValueError(f"unknown noise stage {stage!r}")
+    if not models:
+        return noise.Exact()
+    return models[0] if len(models) == 1 else noise.compose(*models)
+
+
+def latency_cycles(stages):
+    """The total latency of the stages, in control cycles."""
+    return sum(int(dict(params)["n_cycles"]) for stage, params in stages if stage == "latency")
+
+
+class FilterFactory:
+    """The evader filter a cell's pursuer runs: `cell.filter`, told `cell.assumed_noise`; each
+    call gives a new one (the pursuer's observer makes one a game). Picklable, unlike a
+    closure, so that a pursuer can travel to a worker."""
+
+    def __init__(self, name, assumed_noise):
+        self.name, self.assumed_noise = name, assumed_noise
+
+    def __call__(self):
+        from estimation import filters
+
+        return filters.make(self.name, dt=scenario.CONTROL_PERIOD_S,
+                            measurement_noise=noise_model(self.assumed_noise))
+
+
+class BallFilterFactory:
+    """The ball's filter, told the same noise as E's (the task gives the ball an independent
+    copy of E's noise model)."""
+
+    def __init__(self, assumed_noise):
+        self.assumed_noise = assumed_noise
+
+    def __call__(self):
+        from estimation import filters
+
+        return filters.make("ball", dt=scenario.CONTROL_PERIOD_S,
+                            measurement_noise=noise_model(self.assumed_noise),
+                            deceleration_mps2=scenario.BALL_DECELERATION_MPS2)
+
+
+class Games:
+    """How a study plays: `pursuer(cell)` builds a chain's pursuer, `play(cell, seed,
+    pursuer)` one game (a pursuit_mj.game.GameResult: outcome, pursuer_won, duration s, and
+    the trajectory, a dict of arrays with one row a control cycle). This one plays the real
+    game; the backends take any picklable object with these two methods in its place."""
+
+    def pursuer(self, cell):
+        """A new pursuer for the cell's chain, running the cell's filter."""
+        from pursuit_mj import pursuers
+
+        kwargs = {"evader_filter": FilterFactory(cell.filter, cell.assumed_noise),
+                  "ball_filter": BallFilterFactory(cell.assumed_noise)}
+        if cell.pursuer in pursuers.PREDICTIVE:
+            kwargs["horizon"] = cell.horizon
+        return pursuers.make(cell.pursuer, **kwargs)
+
+    def play(self, cell, seed, pursuer):
+        """One game of the cell with this seed; the pursuer keeps what it learns."""
+        from pursuit_mj import game, suite
+
+        task_kwargs = {"random": seed, "observation_noise": noise_model(cell.noise),
+                       "time_limit_s": cell.time_limit_s}
+        if cell.start_angle_rad is not None:
+            task_kwargs["start_angle"] = cell.start_angle_rad
+        env = suite.load("intercept", cell.task, task_kwargs=task_kwargs)
+        return game.run_game(env, pursuer)
+
+
+def _error_text(error):
+    frame = traceback.extract_tb(error.__traceback__)[-1:] if error.__traceback__ else []
+    where = f" (at {frame[0].filename.rsplit('/', 1)[-1]}:{frame[0].lineno})" if frame else ""
+    return f"{type(error).__name__}: {error}{where}"
+
+
+def _row(unit, game, seed):
+    cell = unit.cell
+    row = {"cell_id": cell.cell_id, "chain": unit.chain, "game": game, "seed": seed,
+           "task": cell.task, "start_angle_rad": cell.start_angle_rad,
+           "noise_level": cell.noise_level, "filter": cell.filter, "pursuer": cell.pursuer,
+           "horizon": cell.horizon, "status": "ok", "error": None, "outcome": None,
+           "pursuer_won": None, "duration_s": None, "cycles": None, "missing_keys": None}
+    row.update(dict.fromkeys(measures.COLUMNS))
+    return row
+
+
+def failed_rows(unit, error, games=None):
+    """Rows marking games of the unit as failed with `error` (all of them, or those listed)."""
+    rows = []
+    for game in (range(unit.games) if games is None else games):
+        row = _row(unit, game, unit.seed(game))
+        row.update(status="failed", error=error)
+        rows.append(row)
+    return rows
+
+
+def play_unit(unit, games=None):
+    """Plays the unit's chain; gives (rows, timings): one row per game (dict of store columns)
+    and one timing per game (cell_id, chain, game, wall_s)."""
+    games = Games() if games is None else games
+    cell = unit.cell
+    rows, timings = [], []
+    try:
+        pursuer = games.pursuer(cell)
+    except Exception as error:  # noqa: BLE001 - a cell that cannot start fails its games
+        text = _error_text(error)
+        return failed_rows(unit, text), [
+            {"cell_id": cell.cell_id, "chain": unit.chain, "game": g, "wall_s": 0.0}
+            for g in range(unit.games)]
+    shift = 1 + latency_cycles(cell.noise)
+    for game in range(unit.games):
+        seed = unit.seed(game)
+        row = _row(unit, game, seed)
+        started = time.perf_counter()
+        try:
+            result = games.play(cell, seed, pursuer)
+            trajectory = dict(result.trajectory)
+            values, missing = measures.game_measures(trajectory, unit.identification,
+                                                     unit.filter_measures, shift)
+            duration = float(result.duration)
+            if not math.isfinite(duration):
+                raise ValueError(f"game duration is not finite: {duration}")
+            row.update(values, outcome=str(result.outcome), pursuer_won=int(bool(
+                result.pursuer_won)), duration_s=duration,
+                cycles=len(trajectory["time"]) if "time" in trajectory else None,
+                missing_keys=",".join(missing) or None)
+        except Exception as error:  # noqa: BLE001 - one game's failure must not stop the study
+            row.update(status="failed", error=_error_text(error))
+        rows.append(row)
+        timings.append({"cell_id": cell.cell_id, "chain": unit.chain, "game": game,
+                        "wall_s": time.perf_counter() - started})
+    return rows, timings

@@ -1,0 +1,29 @@
+"""The Ray backend on a local Ray (2 CPUs) gives the same rows as the local process pool."""
+
+import pathlib
+
+import pytest
+
+from pursuit_mj.study import command, config, store
+
+ray = pytest.importorskip("ray", reason="the ray backend needs the cluster extra")
+
+SMALL = pathlib.Path(__file__).resolve().parent.parent / "examples" / "small-study.toml"
+
+
+def _rows(out):
+    with store.Store(out / store.FILENAME) as database:
+        return database.rows()
+
+
+def test_ray_and_local_give_the_same_rows(tmp_path, monkeypatch):
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    study = config.load(SMALL)
+    local, on_ray = tmp_path / "local", tmp_path / "ray"
+    command.run_study(study, local, workers=2, backend="local", progress=False)
+    result = command.run_study(study, on_ray, workers=2, backend="ray", progress=False)
+    assert result.played == study.total_games and result.failed == 0
+    assert not ray.is_initialized()          # the local cluster it started is shut down
+    assert _rows(on_ray) == _rows(local)
+    with store.Store(on_ray / store.FILENAME) as database:
+        assert [(r["backend"], r["workers"]) for r in database.runs()] == [("ray", 2)]

@@ -1,0 +1,230 @@
+"""Running a study: the small example with 2 workers (database, export, plots), a study file
+that changed, a corrupt database, games that fail, and the scaling benchmark's smoke test."""
+
+import csv
+import json
+import os
+import pathlib
+import shutil
+import sqlite3
+
+import pytest
+
+from pursuit_mj.study import bench, command, config, games, store
+
+EXAMPLES = pathlib.Path(__file__).resolve().parent.parent / "examples"
+SMALL = EXAMPLES / "small-study.toml"
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    """The small study, run once with 2 workers: (study, out, exit status)."""
+    out = tmp_path_factory.mktemp("small")
+    status = command.main(SMALL, out, workers=2, export="csv", progress=False)
+    return config.load(SMALL), out, status
+
+
+def _rows(out):
+    with store.Store(out / store.FILENAME) as database:
+        return database.rows()
+
+
+def test_the_small_study_stores_one_row_per_game(small):
+    study, out, status = small
+    assert status == 0
+    rows = _rows(out)
+    assert len(rows) == 2 * 2 * 10 == study.total_games
+    assert {(r["noise_level"], r["filter"]) for r in rows} == {
+        (0.02, "ctrv_ukf"), (0.02, "finite_difference"), (0.2, "ctrv_ukf"),
+        (0.2, "finite_difference")}
+    assert all(r["status"] == "ok" and r["error"] is None for r in rows)
+    assert all(r["outcome"] in ("capture", "ball_out", "ball_stopped", "goal", "timeout")
+               for r in rows)
+    assert all(r["pursuer_won"] == (r["outcome"] in ("capture", "ball_out", "ball_stopped"))
+               for r in rows)
+    assert all(r["ident_cycles"] > 0 and 0 <= r["ident_correct"] <= r["ident_cycles"]
+               for r in rows)
+    assert all(r["est_cycles"] == r["cycles"] and r["sq_err_xy"] > 0 for r in rows)
+    # the same unit played again, here in this process, gives the same rows
+    unit = study.units()[0]
+    again, _ = games.play_unit(unit)
+    assert again == [r for r in rows if r["cell_id"] == unit.cell.cell_id]
+    # noisier vision, larger position error, for each filter
+    rmse = {(r["noise_level"], r["filter"]): 0.0 for r in rows}
+    for r in rows:
+        rmse[r["noise_level"], r["filter"]] += r["sq_err_xy"]
+    assert all(rmse[0.2, f] > rmse[0.02, f] for f in ("ctrv_ukf", "finite_difference"))
+    with sqlite3.connect(out / store.FILENAME) as connection:
+        assert connection.execute("SELECT COUNT(*) FROM timings").fetchone()[0] == len(rows)
+        assert connection.execute("SELECT games, workers FROM runs").fetchall() == [(40, 2)]
+
+
+def test_the_export_holds_the_database_value_for_value(small):
+    _, out, _ = small
+    rows = _rows(out)
+    with open(out / "games.csv", newline="") as file:
+        exported = list(csv.DictReader(file))
+    assert len(exported) == len(rows)
+    assert list(exported[0]) == list(store.COLUMN_NAMES)
+    for row, line in zip(rows, exported):
+        for key, value in row.items():
+            if value is None:
+                assert line[key] == ""
+            elif isinstance(value, float):
+                assert float(line[key]) == value
+            else:
+                assert line[key] == str(value)
+
+
+def test_the_report_has_its_plots_and_figures(small):
+    study, out, _ = small
+    for name in ("report.md", "summary.json", "win_rate.png", "identification.png",
+                 "filter.png"):
+        assert (out / name).stat().st_size > 0
+    for name in ("win_rate.png", "identification.png", "filter.png"):
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(summary["cells"]) == 4 and len(summary["lines"]) == 2
+    for cell in summary["cells"]:
+        assert cell["games"] == 10
+        assert cell["win_low"] <= cell["win_rate"] <= cell["win_high"]
+        assert 0 <= cell["ident_accuracy"] <= 1
+    text = (out / "report.md").read_text()
+    assert "![win rate](win_rate.png)" in text and "| 0.2 | finite_difference |" in text
+    assert not list(out.glob(".*"))          # no temporary file left behind
+
+
+def test_a_finished_study_runs_nothing_again(small, tmp_path):
+    _, out, _ = small
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    before = _rows(copy)
+    result = command.run_study(config.load(SMALL), copy, workers=2, progress=False)
+    assert result.played == 0 and result.stored == 40 and _rows(copy) == before
+
+
+def test_another_study_in_the_same_directory_is_refused_unless_forced(small, tmp_path):
+    _, out, _ = small
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    before = _rows(copy)
+    other = tmp_path / "other.toml"
+    other.write_text(SMALL.read_text().replace("games_per_chain = 10", "games_per_chain = 2"))
+    with pytest.raises(store.StoreError, match="holds the results of another study"):
+        command.main(other, copy, workers=1, progress=False)
+    assert _rows(copy) == before
+    assert command.main(other, copy, workers=2, force=True, progress=False) == 0
+    assert len(_rows(copy)) == 2 * 2 * 2
+    aside = list(copy.glob("study.sqlite.replaced-*"))
+    assert len(aside) == 1
+    with store.Store(aside[0]) as database:
+        assert database.rows() == before
+
+
+def test_a_corrupt_database_is_refused_and_left_alone(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    path = out / store.FILENAME
+    for content in (b"not a database at all" * 50, b""):
+        path.write_bytes(content)
+        with pytest.raises(store.StoreError, match="corrupt|not an SQLite"):
+            command.main(SMALL, out, workers=1, force=True, progress=False)
+        assert path.read_bytes() == content
+    # a real SQLite file that is not a study's
+    path.unlink()
+    with sqlite3.connect(path) as connection:
+        connection.execute("CREATE TABLE other (x)")
+    size = path.stat().st_size
+    with pytest.raises(store.StoreError, match="not a pursuit-mj study database"):
+        command.main(SMALL, out, workers=1, progress=False)
+    assert path.stat().st_size == size
+
+
+class FailingGames(games.Games):
+    """The real game, except that game 3 of every chain raises and, on the cell named
+    `die_cell`, game 5 kills its worker process outright."""
+
+    def __init__(self, die_cell=None):
+        self.die_cell = die_cell
+
+    def play(self, cell, seed, pursuer):
+        game = next(g for u in _UNITS for g in range(u.games)
+                    if u.cell.cell_id == cell.cell_id and u.seed(g) == seed)
+        if game == 3:
+            raise RuntimeError(f"deliberate failure on seed {seed}")
+        if game == 5 and cell.cell_id == self.die_cell:
+            os._exit(3)
+        return super().play(cell, seed, pursuer)
+
+
+_UNITS = config.load(SMALL).units()
+
+
+def test_failed_games_are_recorded_and_the_rest_go_on(tmp_path):
+    study = config.load(SMALL)
+    dying = study.units()[1].cell.cell_id
+    result = command.run_study(study, tmp_path, workers=2, progress=False,
+                               games=FailingGames(die_cell=dying))
+    rows = _rows(tmp_path)
+    assert len(rows) == 40 and result.played == 40
+    failed = [r for r in rows if r["status"] == "failed"]
+    # game 3 of the three other chains; the whole chain whose worker died
+    assert {(r["cell_id"], r["game"]) for r in failed} == (
+        {(u.cell.cell_id, 3) for u in study.units() if u.cell.cell_id != dying}
+        | {(dying, g) for g in range(10)})
+    assert all("deliberate failure" in r["error"] for r in failed if r["cell_id"] != dying)
+    assert all("worker process died" in r["error"] for r in failed if r["cell_id"] == dying)
+    assert all(r["outcome"] is None for r in failed)
+    assert result.failed == 3 + 10
+    assert "## Failed games" in (tmp_path / "report.md").read_text()
+    ok = [r for r in rows if r["status"] == "ok"]
+    assert len(ok) == 27 and all(r["outcome"] for r in ok)
+
+
+def test_main_reports_failures_with_exit_status_1(tmp_path, capsys):
+    study = config.load(SMALL)
+    command.run_study(study, tmp_path, workers=1, progress=False, games=FailingGames())
+    assert command.main(SMALL, tmp_path, workers=1, progress=False) == 1
+    assert "4 game(s) failed" in capsys.readouterr().err
+
+
+def test_parquet_export_works_where_pyarrow_is_installed_and_says_so_where_not(small, tmp_path):
+    _, out, _ = small
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    try:
+        import pyarrow.parquet as pq
+    except ImportError:
+        with pytest.raises(store.StoreError, match="needs pyarrow, which is not installed"):
+            command.write_exports(copy, ("parquet",))
+        before = (copy / store.FILENAME).read_bytes()
+        with pytest.raises(store.StoreError, match="needs pyarrow, which is not installed"):
+            command.main(SMALL, copy, export="csv,parquet", progress=False)
+        assert (copy / store.FILENAME).read_bytes() == before
+        assert not (copy / "games.parquet").exists()
+        return
+    command.write_exports(copy, ("parquet",))
+    table = pq.read_table(copy / "games.parquet")
+    assert table.num_rows == 40 and table.column_names == list(store.COLUMN_NAMES)
+
+
+def test_bad_arguments_are_refused_before_anything_runs(tmp_path):
+    with pytest.raises(ValueError, match="--export 'xlsx'"):
+        command.main(SMALL, tmp_path, export="xlsx")
+    with pytest.raises(ValueError, match="--backend 'slurm'"):
+        command.main(SMALL, tmp_path, backend="slurm")
+    with pytest.raises(ValueError, match="--workers"):
+        command.main(SMALL, tmp_path, workers=0)
+    assert not (tmp_path / store.FILENAME).exists()
+
+
+def test_the_scaling_benchmark_gives_a_ratio():
+    ratio = bench.study_scaling(quick=True)
+    assert 0.3 < ratio < 3.0
+
+
+def test_one_run_at_a_time_per_directory(tmp_path):
+    with store.lock(tmp_path):
+        with pytest.raises(store.StoreError, match="in use by another run"):
+            command.main(SMALL, tmp_path, workers=1, progress=False)
+    assert not (tmp_path / store.FILENAME).exists()
