@@ -168,6 +168,23 @@ class _LogLikelihoodIMM(IMMEstimator):
         self.x_post, self.P_post = self.x.copy(), self.P.copy()
 
 
+class _OneKalman:
+    """The history hooks of a filter that wraps one filterpy filter as `self.kf` (its x and P
+    are the whole state), to be mixed in before HistoryFilter."""
+
+    def _prepare_same_time_update(self):
+        pass
+
+    def _snapshot(self):
+        return self.kf.x.copy(), self.kf.P.copy()
+
+    def _restore(self, snapshot):
+        self.kf.x, self.kf.P = snapshot[0].copy(), snapshot[1].copy()
+
+    def _mean_cov(self):
+        return self.kf.x.ravel(), self.kf.P
+
+
 class _Ctrv(HistoryFilter):
     """What the CTRV filters share: assumed noise, process noise and the initial state."""
 
@@ -216,7 +233,7 @@ class _Ctrv(HistoryFilter):
         return kf
 
 
-class CtrvUKF(_Ctrv):
+class CtrvUKF(_OneKalman, _Ctrv):
     """Unscented Kalman filter on the CTRV model, state (x m, y m, theta rad, v m/s, omega rad/s).
 
     Process noise (`ctrv.process_noise`, continuous white noise): sigma_accel_mps2, linear
@@ -244,17 +261,8 @@ class CtrvUKF(_Ctrv):
     def _prepare_same_time_update(self):
         self.kf.sigmas_f = self.kf.points_fn.sigma_points(self.kf.x, self.kf.P)
 
-    def _snapshot(self):
-        return self.kf.x.copy(), self.kf.P.copy()
 
-    def _restore(self, snapshot):
-        self.kf.x, self.kf.P = snapshot[0].copy(), snapshot[1].copy()
-
-    def _mean_cov(self):
-        return self.kf.x, self.kf.P
-
-
-class CtrvEKF(_Ctrv):
+class CtrvEKF(_OneKalman, _Ctrv):
     """Extended Kalman filter on the CTRV model; same state and parameters as CtrvUKF."""
 
     def __init__(self, dt, measurement_noise, **kwargs):
@@ -274,18 +282,6 @@ class CtrvEKF(_Ctrv):
                        residual=ctrv.residual_z)
         self.kf.x[ctrv.THETA, 0] = ctrv.wrap_angle(self.kf.x[ctrv.THETA, 0])
         return self.kf.y.ravel().copy(), self.kf.S.copy()
-
-    def _prepare_same_time_update(self):
-        pass
-
-    def _snapshot(self):
-        return self.kf.x.copy(), self.kf.P.copy()
-
-    def _restore(self, snapshot):
-        self.kf.x, self.kf.P = snapshot[0].copy(), snapshot[1].copy()
-
-    def _mean_cov(self):
-        return self.kf.x.ravel(), self.kf.P
 
 
 class CtrvIMM(_Ctrv):
@@ -442,7 +438,7 @@ class FiniteDifference(_Ctrv):
         return self._mean, self._cov
 
 
-class BallFilter(HistoryFilter):
+class BallFilter(_OneKalman, HistoryFilter):
     """Kalman filter (filterpy's KalmanFilter) for the rolling ball, state (x m, y m, vx m/s,
     vy m/s), measuring (x, y). The rolling deceleration deceleration_mps2 (required: the game's
     number) enters as a known input worked out from the estimate each cycle, so the filter's
@@ -484,18 +480,6 @@ class BallFilter(HistoryFilter):
     def _update(self, z):
         self.kf.update(z[:, None])
         return self.kf.y.ravel().copy(), self.kf.S.copy()
-
-    def _prepare_same_time_update(self):
-        pass
-
-    def _snapshot(self):
-        return self.kf.x.copy(), self.kf.P.copy()
-
-    def _restore(self, snapshot):
-        self.kf.x, self.kf.P = snapshot[0].copy(), snapshot[1].copy()
-
-    def _mean_cov(self):
-        return self.kf.x.ravel(), self.kf.P
 
 
 _CLASSES = {"ctrv_ukf": CtrvUKF, "ctrv_ekf": CtrvEKF, "ctrv_imm": CtrvIMM,

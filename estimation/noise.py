@@ -16,6 +16,7 @@ assume; what a filter assumes is the filter's own argument (`filters.make(measur
 so a study may hand it a different model from the task's on purpose.
 """
 
+import abc
 import collections
 import dataclasses
 import math
@@ -73,7 +74,7 @@ def as_generator(random_state):
                     f"got {type(random_state).__name__}")
 
 
-class NoiseModel:
+class NoiseModel(abc.ABC):
     """Base of the noise models: `reset(random_state)`, then `model(true_pose)` each cycle."""
 
     _rng = None
@@ -101,9 +102,9 @@ class NoiseModel:
             pose[2] = wrap_angle(pose[2])
         return self.apply(Measurement(pose, 0))
 
+    @abc.abstractmethod
     def apply(self, m):
         """Gives this stage's output for the Measurement (or None) from the stage before."""
-        raise NotImplementedError
 
     def covariance(self):
         """Gives the Gaussian covariance (3, 3) this stage adds: m², m², rad²."""

@@ -47,7 +47,8 @@ def _names(text):
     return tuple(part.strip() for part in text.split(",") if part.strip())
 
 
-def _positive_int(text):
+def positive_int(text):
+    """An argparse type: a whole number > 0, with a one-line error."""
     try:
         value = int(text)
     except ValueError:
@@ -119,7 +120,7 @@ def _build():
     from pursuit_mj import scenario
 
     table1 = commands.add_parser("table1", help="the paper's Table 1 protocol, beside its rows")
-    table1.add_argument("--games", type=_positive_int, default=scenario.TABLE1_GAMES,
+    table1.add_argument("--games", type=positive_int, default=scenario.TABLE1_GAMES,
                         help="games in a row per start angle (default 50)")
     table1.add_argument("--angles", type=_angles, default=scenario.TABLE1_START_ANGLES_RAD,
                         help="comma-separated start angles in rad (default: the paper's ten)")
@@ -129,7 +130,7 @@ def _build():
     table1.add_argument("--noise", type=_noise_pair, default=None,
                         help="observation noise SIGMA_XY,SIGMA_THETA (default 0.02,0.02)")
     table1.add_argument("--seed", type=int, default=0)
-    table1.add_argument("--workers", type=_positive_int, default=1,
+    table1.add_argument("--workers", type=positive_int, default=1,
                         help="parallel processes (the results do not depend on it)")
     table1.add_argument("--out", default="results/table1")
     table1.add_argument("--force", action="store_true",
@@ -161,9 +162,9 @@ def _build():
     render.add_argument("--pursuer", default="self_adaptive")
     render.add_argument("--horizon", type=int, default=1, help="prediction steps k (1-4)")
     render.add_argument("--camera", default="overview")
-    render.add_argument("--width", type=_positive_int, default=640)
-    render.add_argument("--height", type=_positive_int, default=480)
-    render.add_argument("--fps", type=_positive_int, default=30)
+    render.add_argument("--width", type=positive_int, default=640)
+    render.add_argument("--height", type=positive_int, default=480)
+    render.add_argument("--fps", type=positive_int, default=30)
     render.add_argument("--format", choices=("mp4", "gif"), default=None,
                         help="default: from the --out suffix")
     render.add_argument("--seed", type=int, default=0)

@@ -17,16 +17,11 @@ from pursuit_mj.game_state import BallState, GameState, RobotState
 from pursuit_mj import pursuers
 from pursuit_mj.pursuers import predictive, prediction
 
+from exact_views import exact_ball_filter, exact_filter  # noqa: E402
+
 DT = scenario.CONTROL_PERIOD_S
 
 
-def exact_filter():
-    return filters.make("finite_difference", dt=DT, measurement_noise=noise.Exact())
-
-
-def exact_ball_filter():
-    return filters.make("ball", dt=DT, measurement_noise=noise.Exact(),
-                        deceleration_mps2=scenario.BALL_DECELERATION_MPS2)
 
 
 class RecordingEvader(StochasticPreferenceEvader):

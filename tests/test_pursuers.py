@@ -14,16 +14,11 @@ from pursuit_mj import pursuers, scenario, suite
 from pursuit_mj.evaders.stochastic import StochasticPreferenceEvader
 from pursuit_mj.pursuers import classic, observer, predictive, situations
 
+from exact_views import exact_ball_filter, exact_filter  # noqa: E402
+
 DT = scenario.CONTROL_PERIOD_S
 
 
-def exact_filter():
-    return filters.make("finite_difference", dt=DT, measurement_noise=noise.Exact())
-
-
-def exact_ball_filter():
-    return filters.make("ball", dt=DT, measurement_noise=noise.Exact(),
-                        deceleration_mps2=scenario.BALL_DECELERATION_MPS2)
 
 
 FAST = dict(evader_filter=exact_filter, ball_filter=exact_ball_filter)

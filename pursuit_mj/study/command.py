@@ -145,10 +145,12 @@ def main(study_path, out, workers=None, backend="local", force=False, export=Non
 def add_arguments(parser):
     """Adds the noise-study arguments to an argparse parser (the console script's sub-command
     and `python -m pursuit_mj.study` share them)."""
+    from pursuit_mj.cli import positive_int
+
     parser.add_argument("study", metavar="STUDY.toml", help="the study file (see examples/)")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="the study's directory: database, report, exports")
-    parser.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+    parser.add_argument("--workers", type=positive_int, default=None, metavar="N",
                         help="worker processes (default: every core)")
     parser.add_argument("--backend", choices=BACKENDS, default="local",
                         help="local: a process pool; ray: a Ray cluster (pip install .[cluster])")
@@ -168,15 +170,3 @@ def from_args(args):
     return main(args.study, args.out, workers=args.workers, backend=args.backend,
                 force=args.force, export=args.export, address=args.address,
                 progress=args.progress)
-
-
-def _positive_int(text):
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {value}")
-    return value
