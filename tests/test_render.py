@@ -39,3 +39,18 @@ def test_an_odd_size_mp4_is_refused(tmp_path, capsys):
     assert cli.main(SHORT[:-4] + ["--width", "161", "--height", "120", "--fps", "10",
                                   "--out", str(tmp_path / "x.mp4")]) == 2
     assert "even width and height" in capsys.readouterr().err
+
+
+def test_an_egl_failure_says_what_to_install_or_try(monkeypatch):
+    from pursuit_mj import render, suite
+
+    env = suite.load("intercept", "dribble", task_kwargs={"random": 0})
+    env.reset()
+    recorder = render.FrameRecorder(env.physics, "overview", 64, 48, 10)
+
+    def no_gl(*args, **kwargs):
+        raise RuntimeError("eglInitialize failed")
+
+    monkeypatch.setattr(env.physics, "render", no_gl)
+    with pytest.raises(render.RenderError, match="libegl1.*MUJOCO_GL=osmesa"):
+        recorder.capture(env.physics)
