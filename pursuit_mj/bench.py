@@ -3,7 +3,7 @@ after a warm-up, on one core unless it says otherwise, measured in one run.
 
 Keys of the JSON object (`--json`): physics_rtf, env_step_ratio, closed_loop_rtf,
 closed_loop_fraction, decision_ms {"1".."4"}, filter_update_ms, render_fps, table1_s,
-study_scaling, cruising_physics_rtf, and notes (why a figure is null).
+study_scaling, cruising_physics_rtf, env_step_ratio_total, and notes (why a figure is null).
 
 physics_rtf, the limit, is bare mj_step on the states of the closed loop's own games (their
 contacts, P pushing E, cost about twice the steps of a quiet scene); cruising_physics_rtf is the
@@ -63,12 +63,14 @@ def cruising_physics_rtf(quick=False):
     return steps * model.opt.timestep / seconds
 
 
-def env_step_ratio(quick=False):
-    """Time of env.step over the bare mj_step calls it makes, in real games (the rule-based
-    evader, the default noise). The games are played once with a pursuit law to record P's
-    actions, then replayed with those actions (the same games, seed for seed) with nothing else
-    running between steps: each cycle's state is copied before env.step, and the same physics
-    steps are timed bare from that copy, so both run equally warm."""
+def env_step_timings(quick=False):
+    """(median over cycles of env.step's time over its bare mj_step calls' time, the same for
+    the totals) in real games (the rule-based evader, the default noise). The games are played
+    once with a pursuit law to record P's actions, then replayed with those actions (the same
+    games, seed for seed) with nothing else running between steps: each cycle's state is copied
+    before env.step, and the same physics steps are timed bare from that copy, so both run
+    equally warm. The median is the figure; the ratio of totals also carries the interrupts
+    and cache misses of a shared machine."""
     from pursuit_mj import pursuers, suite
 
     env = suite.load("intercept", "dribble", task_kwargs={"random": 0, "start_angle": 0.6})
@@ -86,7 +88,7 @@ def env_step_ratio(quick=False):
             timestep = env.step(played[-1])
         actions.append(played)
     bare = mujoco.MjData(model)
-    env_s = bare_s = 0.0
+    env_s, bare_s = [], []
     for game, played in zip(games, actions):
         env.task.seed(game)
         env.reset()
@@ -94,12 +96,13 @@ def env_step_ratio(quick=False):
             mujoco.mj_copyData(bare, model, data)
             started = time.perf_counter()
             env.step(action)
-            env_s += time.perf_counter() - started
+            env_s.append(time.perf_counter() - started)
             bare.ctrl[:] = data.ctrl
             started = time.perf_counter()
             mujoco.mj_step(model, bare, substeps)
-            bare_s += time.perf_counter() - started
-    return env_s / bare_s
+            bare_s.append(time.perf_counter() - started)
+    ratios = np.array(env_s) / np.array(bare_s)
+    return float(np.median(ratios)), float(np.sum(env_s) / np.sum(bare_s))
 
 
 def _closed_loop_games(quick):
@@ -204,7 +207,7 @@ def filter_update_ms(quick=False):
 MEASUREMENTS = {
     "closed_loop": closed_loop,
     "cruising_physics_rtf": cruising_physics_rtf,
-    "env_step_ratio": env_step_ratio,
+    "env_step": env_step_timings,
     "decision_ms": decision_ms,
     "filter_update_ms": filter_update_ms,
     "render_fps": render_fps,
@@ -235,6 +238,8 @@ def run(quick=False, only=None, progress=False):
             notes[key] = f"{type(error).__name__}: {error}"
         if key == "closed_loop":
             results["closed_loop_rtf"], results["physics_rtf"] = value or (None, None)
+        elif key == "env_step":
+            results["env_step_ratio"], results["env_step_ratio_total"] = value or (None, None)
         else:
             results[key] = value
     if "physics_rtf" in results and "closed_loop_rtf" in results:
