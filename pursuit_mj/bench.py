@@ -122,43 +122,56 @@ def _closed_loop_games(quick):
         (1 if quick else 5)
 
 
+class _PhysicsClock:
+    """Wraps a pursuer: before each decision it copies the game's state and times the bare
+    physics steps of one control cycle from the copy (with the controls of the cycle before),
+    so that the physics limit is measured interleaved with the closed loop, in the same games
+    and under the same load. Its own time is kept apart, to be taken off the loop's."""
+
+    def __init__(self, pursuer, env):
+        self.pursuer = pursuer
+        self.model, self.data = env.physics.model.ptr, env.physics.data.ptr
+        self.scratch = mujoco.MjData(self.model)
+        self.substeps = int(round(env.control_timestep() / self.model.opt.timestep))
+        self.bare_s = self.own_s = 0.0
+
+    def reset(self):
+        self.pursuer.reset()
+
+    def __call__(self, timestep):
+        started = time.perf_counter()
+        mujoco.mj_copyData(self.scratch, self.model, self.data)
+        stepped = time.perf_counter()
+        mujoco.mj_step(self.model, self.scratch, self.substeps)
+        done = time.perf_counter()
+        self.bare_s += done - stepped
+        self.own_s += done - started
+        return self.pursuer(timestep)
+
+    def __getattr__(self, name):  # last_decision, observer: what run_game reads
+        return getattr(self.pursuer, name)
+
+
 def closed_loop(quick=False):
     """Whole games (the task, the rule-based evader, the default noise, a CTRV UKF and
-    self_adaptive with k = 1, over the Table 1 start angles), timed; then the same games
-    replayed (deterministic: the same seeds and a fresh pursuer in the same order), each cycle's
-    physics steps timed bare from a copy of its state. Returns (closed-loop rtf, physics rtf):
-    simulated seconds per wall second of the whole loop, and of mj_step alone in those games."""
+    self_adaptive with k = 1, over the Table 1 start angles) and, interleaved cycle by cycle,
+    the bare physics steps of the same games (`_PhysicsClock`). Returns (closed-loop rtf,
+    physics rtf): simulated seconds per wall second of the whole loop, and of mj_step alone."""
     from pursuit_mj import game
 
     envs, make_pursuer, rounds = _closed_loop_games(quick)
     pursuer = make_pursuer()
-    simulated = wall = 0.0
+    simulated = wall = bare = 0.0
     for round_ in range(rounds):
         for env in envs:
+            clock = _PhysicsClock(pursuer, env)
             env.task.seed(round_)
             started = time.perf_counter()
-            result = game.run_game(env, pursuer)
-            wall += time.perf_counter() - started
+            result = game.run_game(env, clock)
+            wall += time.perf_counter() - started - clock.own_s
+            bare += clock.bare_s
             simulated += result.duration
-    pursuer = make_pursuer()
-    bare_s = 0.0
-    for round_ in range(rounds):
-        for env in envs:
-            model, data = env.physics.model.ptr, env.physics.data.ptr
-            substeps = int(round(env.control_timestep() / model.opt.timestep))
-            scratch = mujoco.MjData(model)
-            env.task.seed(round_)
-            timestep = env.reset()
-            pursuer.reset()
-            while not timestep.last():
-                action = pursuer(timestep)
-                mujoco.mj_copyData(scratch, model, data)
-                timestep = env.step(action)
-                scratch.ctrl[:] = data.ctrl
-                started = time.perf_counter()
-                mujoco.mj_step(model, scratch, substeps)
-                bare_s += time.perf_counter() - started
-    return simulated / wall, simulated / bare_s
+    return simulated / wall, simulated / bare
 
 
 def decision_ms(quick=False):
