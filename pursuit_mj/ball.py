@@ -63,7 +63,10 @@ class RollingResistance:
         return 1 if touching or speed_mps < margin else HOLD_STEPS
 
     def clear(self, data):
-        data.xfrc_applied[self.body_id, :] = 0.0
+        """Takes the force off (a held ball needs none)."""
+        force = data.xfrc_applied[self.body_id]
+        if force[0] or force[1]:
+            force[:] = 0.0
 
 
 def rolling_spin(model, velocity_xyz, ball_quat, body="ball"):

@@ -48,6 +48,7 @@ class Physics(dm_mujoco.Physics):
         # several times per control cycle, and the named wrapper's attribute access is slow.
         self._qpos = data.ptr.qpos
         self._qvel = data.ptr.qvel
+        self._eq_active = data.ptr.eq_active
         self._sensordata = data.ptr.sensordata
         self._pursuer_ball_sensor = int(model.sensor_adr[model.sensor("pursuer_ball_contact").id])
         self._robots_sensor = int(model.sensor_adr[model.sensor("pursuer_evader_contact").id])
@@ -208,7 +209,7 @@ class Physics(dm_mujoco.Physics):
     @property
     def dribbling(self):
         """True while E's dribbler holds the ball."""
-        return bool(self.data.ptr.eq_active[self._dribble_eq])
+        return bool(self._eq_active[self._dribble_eq])
 
     def dribble_point(self):
         """(x, y) in m of E's dribbler, where a held ball's centre sits (from E's current pose)."""
