@@ -79,3 +79,21 @@ def test_two_physics_in_one_process_do_not_affect_each_other():
 def test_a_bad_deceleration_is_refused():
     with pytest.raises(ValueError, match="deceleration_mps2"):
         Physics.load(ball_deceleration_mps2=-1.0)
+
+
+def test_stepping_by_control_cycles_rolls_the_ball_as_step_by_step():
+    """The task steps 20 physics steps a call, where the rolling resistance is held for a few
+    steps while the ball rolls freely: same speed, distance and stop as step by step."""
+    per_step = _free_shot(Physics.load())
+    physics = Physics.load()
+    physics.reset()
+    physics.set_pose("pursuer", 1.0, 0.5, 0.0)
+    physics.set_pose("evader", 1.0, 4.5, 0.0)
+    physics.set_ball(1.0, 2.5, 5.0, 0.0)
+    for cycle in range(30):
+        physics.step(20)
+        x, y, vx, vy = physics.ball_state()
+        row = per_step[20 * (cycle + 1) - 1]
+        assert math.hypot(x - 1.0, y - 2.5) == pytest.approx(row[1], abs=0.01)
+        assert math.hypot(vx, vy) == pytest.approx(row[2], abs=0.02)
+        assert abs(physics.ball_height() - 0.11) < 0.002
