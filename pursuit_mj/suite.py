@@ -7,15 +7,16 @@ from pursuit_mj import intercept
 
 _DOMAINS = {"intercept": intercept}
 
-ALL_TASKS = tuple(sorted((domain, task) for domain, module in _DOMAINS.items()
-                         for task in module.SUITE))
+# As dm_control's suite orders them: domains by name, each domain's tasks as it registers them.
+ALL_TASKS = tuple((domain, task) for domain, module in sorted(_DOMAINS.items())
+                  for task in module.SUITE)
 TASKS_BY_DOMAIN = collections.OrderedDict(
-    (domain, tuple(sorted(module.SUITE))) for domain, module in sorted(_DOMAINS.items()))
+    (domain, tuple(module.SUITE)) for domain, module in sorted(_DOMAINS.items()))
 
 
 def _tagged(tag):
-    return tuple(sorted((domain, task) for domain, module in _DOMAINS.items()
-                        for task in module.SUITE.tagged(tag)))
+    return tuple((domain, task) for domain, module in sorted(_DOMAINS.items())
+                 for task in module.SUITE.tagged(tag))
 
 
 BENCHMARKING = _tagged("benchmarking")
