@@ -62,32 +62,30 @@ class Physics(dm_mujoco.Physics):
     # Stepping -------------------------------------------------------------------------------
 
     def step(self, nstep=1):
-        """Advances `nstep` physics steps; a free ball gets its rolling resistance every step,
-        and a `substep_observer`, if set, sees every step."""
+        """Advances `nstep` physics steps. A free ball's rolling resistance is set again every
+        few steps (`ball.RollingResistance.hold_steps`); a `substep_observer`, if set, sees every
+        step, on the same schedule, so that a recorded game is the game unrecorded."""
         model, data = self.model.ptr, self.data.ptr
         observer = self.substep_observer
         held = self.dribbling  # only the task's operations, between control cycles, change it
         with self.check_invalid_state():
             if held:
                 self._resistance.clear(data)
-                if observer is None:
-                    mujoco.mj_step(model, data, nstep)
-                    return
-            if observer is not None:
-                for _ in range(nstep):
-                    if not held:
-                        self._resistance.apply(data)
-                    mujoco.mj_step(model, data)
-                    observer(self)
-                return
-            timestep = model.opt.timestep
-            remaining = nstep
+            remaining, hold = nstep, 0
             while remaining > 0:
-                speed = self._resistance.apply(data)
-                steps = min(remaining, self._resistance.hold_steps(
-                    speed, timestep, self._sensordata[self._ball_touch_sensor] > 1.0))
+                if held:
+                    hold = remaining
+                elif hold == 0:
+                    speed = self._resistance.apply(data)
+                    hold = min(remaining, self._resistance.hold_steps(
+                        speed, model.opt.timestep,
+                        self._sensordata[self._ball_touch_sensor] > 1.0))
+                steps = 1 if observer is not None else hold
                 mujoco.mj_step(model, data, steps)
                 remaining -= steps
+                hold -= steps
+                if observer is not None:
+                    observer(self)
 
     # Read-outs ------------------------------------------------------------------------------
 

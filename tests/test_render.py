@@ -54,3 +54,28 @@ def test_an_egl_failure_says_what_to_install_or_try(monkeypatch):
     monkeypatch.setattr(env.physics, "render", no_gl)
     with pytest.raises(render.RenderError, match="libegl1.*MUJOCO_GL=osmesa"):
         recorder.capture(env.physics)
+
+
+def test_a_recorded_game_is_the_game_unrecorded():
+    """Frames are taken between physics steps; the game itself must not change (a shot game, so
+    that the free ball's resistance schedule is exercised)."""
+    from pursuit_mj import pursuers, render, suite
+
+    def play(record):
+        env = suite.load("intercept", "shot", task_kwargs={
+            "random": 4, "start_angle": 0.3, "pursuer_start": (8.0, 0.5, 1.5)})
+        pursuer = pursuers.make("pure_pursuit")
+        if record:
+            recorder = render.FrameRecorder(env.physics, "overview", 64, 48, 10)
+            outcome = render.record_game(env, pursuer, recorder)
+        else:
+            timestep = env.reset()
+            pursuer.reset()
+            while not timestep.last():
+                timestep = env.step(pursuer(timestep))
+            outcome = env.task.outcome
+        return outcome, env.physics.data.time, env.physics.data.qpos.copy()
+
+    recorded, plain = play(True), play(False)
+    assert recorded[:2] == plain[:2]
+    np.testing.assert_array_equal(recorded[2], plain[2])
