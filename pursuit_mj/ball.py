@@ -1,8 +1,9 @@
 """The ball's mechanics beyond MuJoCo's contacts: rolling resistance and the shot.
 
 MuJoCo's rolling friction makes a sphere hop (PHYSICS-NOTES), so the ball is a condim-3 sphere and
-rolling resistance is a force applied at its centre on every physics step, opposite its horizontal
-velocity. For a ball that rolls without slipping a centre force F gives the deceleration
+rolling resistance is a force applied at its centre from our own step loop, opposite its
+horizontal velocity, set again every physics step near the stop or in contact and every
+HOLD_STEPS steps while the ball rolls freely (its direction cannot change in between). For a ball that rolls without slipping a centre force F gives the deceleration
 a = F / (m (1 + I / (m r^2))), so F = m (1 + I / (m r^2)) a, with m, I and r read from the model
 (1.4 m a for the solid sphere MuJoCo makes). The force fades linearly to zero below a small speed
 so that a resting ball stays at rest instead of being pushed back and forth.

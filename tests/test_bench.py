@@ -3,7 +3,6 @@ JSON is valid. No time is asserted here: the targets are the benchmark's (`make 
 
 import json
 
-import numpy as np
 import pytest
 
 from pursuit_mj import bench, cli

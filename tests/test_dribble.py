@@ -2,7 +2,6 @@
 
 import math
 
-import numpy as np
 import pytest
 
 from pursuit_mj.physics import Physics

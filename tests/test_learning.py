@@ -10,7 +10,7 @@ import dm_env
 import numpy as np
 import pytest
 
-from estimation import filters, noise
+from estimation import noise
 from pursuit_mj import game, pitch, robot, scenario, suite
 from pursuit_mj.evaders.stochastic import StochasticPreferenceEvader
 from pursuit_mj.game_state import BallState, GameState, RobotState

@@ -9,7 +9,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from estimation import filters, noise
 from pursuit_mj import pursuers, scenario, suite
 from pursuit_mj.evaders.stochastic import StochasticPreferenceEvader
 from pursuit_mj.pursuers import classic, observer, predictive, situations
