@@ -14,6 +14,8 @@ import math
 
 import numpy as np
 
+from estimation import linalg
+
 STATE_DIM = 5
 MEASUREMENT_DIM = 3
 THETA = 2           # index of the heading in both state and measurement
@@ -46,9 +48,9 @@ def wrap_scalar(a):
 
 
 def upper_cholesky(P):
-    """Gives U with U' U = P (filterpy's sigma points take the rows of U); numpy's Cholesky,
-    which costs a fraction of scipy's for a 5 x 5 matrix."""
-    return np.linalg.cholesky(P).T
+    """Gives U with U' U = P (filterpy's sigma points take the rows of U): numpy's Cholesky
+    (`estimation.linalg`), which costs a fraction of scipy's for a 5 x 5 matrix."""
+    return linalg.cholesky(P).T
 
 
 def fx(x, dt):

@@ -19,7 +19,7 @@ import numpy as np
 from filterpy.kalman import (ExtendedKalmanFilter, IMMEstimator, KalmanFilter,
                              MerweScaledSigmaPoints, UnscentedKalmanFilter)
 
-from estimation import ball, ctrv, noise
+from estimation import ball, ctrv, linalg, noise
 from estimation.history import Estimate, FilterDivergedWarning, HistoryFilter, is_positive_definite
 
 __all__ = ["make", "NAMES", "Estimate", "FilterDivergedWarning", "CtrvUKF", "CtrvEKF", "CtrvIMM",
@@ -146,7 +146,7 @@ class _CtrvEKF(ExtendedKalmanFilter):
 def _gaussian_log_density(y, S):
     # log N(y; 0, S) through a Cholesky factor: what filterpy's log_likelihood gives, without
     # the cost of building a scipy distribution every cycle.
-    L = np.linalg.cholesky(S)
+    L = linalg.cholesky(S)
     w = np.linalg.solve(L, y)
     return -0.5 * (w @ w + y.size * np.log(2.0 * np.pi)) - np.sum(np.log(np.diag(L)))
 
@@ -230,6 +230,7 @@ class _Ctrv(HistoryFilter):
                       residual_x=ctrv.residual_x, residual_z=ctrv.residual_z,
                       state_add=ctrv.state_add)
         kf.R = self.R.copy()
+        kf.inv = linalg.inv        # np.linalg.inv's numbers, without its wrapper
         return kf
 
 

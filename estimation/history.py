@@ -24,6 +24,7 @@ import warnings
 import numpy as np
 
 from estimation import noise
+from estimation.linalg import is_positive_definite
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,17 +57,6 @@ def check_delay(delay_cycles):
     if isinstance(delay_cycles, bool) or int(delay_cycles) != delay_cycles or delay_cycles < 0:
         raise ValueError(f"delay_cycles must be an integer >= 0, got {delay_cycles}")
     return int(delay_cycles)
-
-
-def is_positive_definite(cov):
-    """Gives True if cov is finite and positive definite (Cholesky succeeds)."""
-    if not np.isfinite(cov).all():
-        return False
-    try:
-        np.linalg.cholesky(cov)
-    except np.linalg.LinAlgError:
-        return False
-    return True
 
 
 def _check_z(z, dim):

@@ -53,24 +53,23 @@ def run_game(env, pursuer, reset_pursuer=True):
     (time_, pursuer_pose, evader_pose, evader_velocity, ball, evader_has_ball, evader_measured,
      filter_mean, filter_cov, wheels_, action, omega, observed_action, situation, evader_omega,
      evader_shoot, contact) = (rows[key] for key in TRAJECTORY_KEYS)
-    pose, ball_state, robots_touching = physics.pose, physics.ball_state, physics.robots_touching
-    robot_state = getattr(physics, "robot_state", None)
+    robots_touching = physics.robots_touching
+    # The task reads the true state once per cycle (its `state`); the record reuses that read.
+    read_state = ((lambda: task.state) if hasattr(type(task), "state") else
+                  (lambda: task.game_state(physics)))
     observer = getattr(pursuer, "observer", None)
     nan = np.nan
     while not timestep.last():
         observation = timestep.observation
         wheels = np.asarray(pursuer(timestep), dtype=float)
         decision = getattr(pursuer, "last_decision", None)
-        time_.append(float(physics.data.time))
-        pursuer_pose.append(pose("pursuer"))
-        if robot_state is None:
-            evader_pose.append(pose("evader"))
-            evader_velocity.append(physics.body_velocity("evader"))
-        else:       # pose and body velocity in one read, the same numbers
-            x, y, theta, v, w = robot_state("evader")
-            evader_pose.append((x, y, theta))
-            evader_velocity.append((v, w))
-        ball.append(ball_state())
+        state = read_state()
+        p, e = state.pursuer, state.evader
+        time_.append(state.time)
+        pursuer_pose.append((p.x, p.y, p.theta))
+        evader_pose.append((e.x, e.y, e.theta))
+        evader_velocity.append((e.v, e.omega))
+        ball.append(state.ball)
         evader_has_ball.append(bool(observation["evader_has_ball"][0] > 0.5))
         evader_measured.append(np.asarray(observation["evader_pose"], dtype=float))
         estimate = getattr(observer, "evader_estimate", None)

@@ -52,6 +52,9 @@ def check_command(command):
     if not isinstance(command, EvaderCommand):
         raise TypeError(f"the evader must return an EvaderCommand, got {type(command).__name__}: "
                         f"{command!r}")
+    v, omega = command.v, command.omega
+    if type(v) is float and type(omega) is float and math.isfinite(v) and math.isfinite(omega):
+        return command      # the usual command, every control cycle
     for field in ("v", "omega"):
         value = getattr(command, field)
         if (isinstance(value, bool) or not isinstance(value, numbers.Real)

@@ -150,11 +150,13 @@ class Intercept(base.Task):
         physics.start_dribble()
         if self.start == "shot":
             physics.shoot(self.shot_speed_mps)
-        self.evader.reset(np.random.RandomState(evader_seed))
+        evader_random, evader_noise_random, ball_noise_random = self._episode_randoms(
+            evader_seed, evader_noise_seed, ball_noise_seed)
+        self.evader.reset(evader_random)
         self._evader_noise = copy.deepcopy(self.observation_noise)
         self._ball_noise = copy.deepcopy(self.observation_noise)
-        self._evader_noise.reset(np.random.RandomState(evader_noise_seed))
-        self._ball_noise.reset(np.random.RandomState(ball_noise_seed))
+        self._evader_noise.reset(evader_noise_random)
+        self._ball_noise.reset(ball_noise_random)
         self._evader_seen = _Channel(np.array(evader_pose, dtype=float))
         x, y, _, _ = physics.ball_state()
         self._ball_seen = _Channel(np.array([x, y, 0.0]))
@@ -165,6 +167,24 @@ class Intercept(base.Task):
         self.outcome = None
         self.evader_command = None
         self._refresh(physics)
+
+    def _episode_randoms(self, *seeds):
+        """One RandomState per seed, as RandomState(seed) would give: the task's own three,
+        reseeded each episode (a new RandomState costs about 100 us, a reseed 2 us). The last
+        episode's evader and noise models, which held them, are reset with them too."""
+        randoms = getattr(self, "_randoms", None)
+        if randoms is None:
+            randoms = self._randoms = tuple(np.random.RandomState(s) for s in seeds)
+        else:
+            for random, seed in zip(randoms, seeds):
+                random.seed(seed)
+        return randoms
+
+    @property
+    def state(self):
+        """The true `GameState` as read at the end of the last control cycle (or at the
+        episode's start): what the evader decides on next. Read once per cycle, not per call."""
+        return self._state
 
     def _refresh(self, physics):
         """Reads the true state once per control cycle; the evader, the judge, the observation

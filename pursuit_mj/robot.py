@@ -62,6 +62,11 @@ class RobotGeometry:
 def wheel_pair(wheels, what):
     """(left, right) as floats from a wheel command of shape (2,); raises ValueError naming
     `what` if the shape is wrong or a value is NaN or infinite."""
+    if type(wheels) is np.ndarray and wheels.shape == (2,) or type(wheels) is tuple and len(
+            wheels) == 2:     # the usual calls, every control cycle
+        left, right = float(wheels[0]), float(wheels[1])
+        if math.isfinite(left) and math.isfinite(right):
+            return left, right
     shape = np.shape(wheels)
     if shape != (2,):
         raise ValueError(f"{what} must have shape (2,): (left, right) wheel angular velocities "

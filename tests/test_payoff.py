@@ -187,3 +187,24 @@ def test_weights_that_are_not_finite_are_refused(weights, name):
 def test_scale_must_be_positive_and_finite(scale):
     with pytest.raises(ValueError, match="scale_m"):
         payoff.Payoff(scale_m=scale)
+
+
+@pytest.mark.parametrize("horizon", [1, 2])
+def test_a_preference_table_plans_as_its_probabilities_do(horizon):
+    """plan takes a PreferenceTable (at k = 1 only the row of the situation now is worked out)
+    and a situation sorted by the caller: the same Plan, value for value, as the whole table."""
+    from pursuit_mj.pursuers.preference import PreferenceTable
+
+    rng = np.random.default_rng(5)
+    table = PreferenceTable(108, 11)
+    for _ in range(400):
+        table.update(int(rng.integers(108)), int(rng.integers(11)))
+    planner = decision.Planner(horizon)
+    partition = situations.PaperPartition()
+    for _ in range(20):
+        p = (rng.uniform(1, 9), rng.uniform(0.5, 4.5), rng.uniform(-3, 3))
+        e = (rng.uniform(1, 9), rng.uniform(0.5, 4.5), rng.uniform(-3, 3))
+        expected = planner.plan(p, e, table.probabilities())
+        assert planner.plan(p, e, table) == expected
+        m = situations.situation_of(partition, p, e)
+        assert planner.plan(p, e, table, situation=m) == expected

@@ -240,3 +240,32 @@ def test_the_decision_benchmark_runs():
     for horizon in (1, 2, 3):
         ms = timing.decision_ms(horizon, repeats=3)
         assert 0.0 < ms < float("inf")
+
+
+@pytest.mark.parametrize("name", ["equal_preference", "pure_pursuit"])
+def test_filters_made_once_play_each_game_as_new_ones_would(name):
+    """The observer makes its filters at the first game and restarts them with reset at each
+    game after: a second game is the game a fresh pursuer plays, to the last bit (default
+    filters: the CTRV IMM and the ball filter)."""
+    from pursuit_mj import game
+
+    env = suite.load("intercept", "dribble", task_kwargs={"start_angle": 0.9})
+    made = []
+
+    def counted(factory):
+        def make_filter():
+            made.append(factory)
+            return factory()
+        return make_filter
+
+    played = pursuers.make(name, evader_filter=counted(observer.default_evader_filter),
+                           ball_filter=counted(observer.default_ball_filter))
+    env.task.seed(1)
+    game.run_game(env, played)
+    env.task.seed(2)
+    second = game.run_game(env, played).trajectory
+    assert len(made) == 2           # one E filter, one ball filter, for both games
+    env.task.seed(2)
+    fresh = game.run_game(env, pursuers.make(name)).trajectory
+    for key, value in fresh.items():
+        assert np.array_equal(second[key], value, equal_nan=True), key

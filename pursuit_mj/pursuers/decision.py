@@ -15,6 +15,7 @@ far at each depth (the decision is a first action, so each keeps its own best co
 so that k = 4 fits a cycle. E's tree is always complete.
 """
 
+import math
 import typing
 
 import numpy as np
@@ -107,6 +108,7 @@ class Planner:
             rows[:, 2] = np.einsum("ij,ij->i", xy, xy)
             self._p_rows.append(rows)
         self._e_targets = [self._local_targets(s) for s in self._e_tree.local]
+        self._first_actions = np.arange(self.pursuer_actions_rad_s.size)
 
     def __repr__(self):
         width = f", beam_width={self.beam_width}" if self.beam_width else ""
@@ -116,16 +118,19 @@ class Planner:
     # Public ---------------------------------------------------------------------------------
 
     def plan(self, pursuer_pose, evader_pose, probabilities=None, evader_first_omega=None,
-             aggregate="expected"):
+             aggregate="expected", situation=None):
         """The Plan against a dribbling E at evader_pose (x m, y m, theta rad).
 
-        probabilities: E's preference (situations, virtual actions), rows summing to 1, or None
+        probabilities: E's preference (situations, virtual actions), rows summing to 1, or an
+        object whose `probabilities(m)` gives row m and `probabilities()` the whole table (a
+        `PreferenceTable`: at k = 1 only the row of the situation now is worked out), or None
         for equal preference (no situation is sorted). evader_first_omega: E's known yaw rate
         (rad/s) for the first step (the oracle), virtual actions after it. aggregate:
-        'expected' (Eq. 7 on the tree) or 'minimax'.
+        'expected' (Eq. 7 on the tree) or 'minimax'. situation: the situation now, where the
+        caller has sorted it already (else it is sorted here).
         """
         values, sequences = self._evader_values(pursuer_pose, evader_pose, probabilities,
-                                                evader_first_omega, aggregate)
+                                                evader_first_omega, aggregate, situation)
         return self._best(values, sequences)
 
     def sequence_values(self, pursuer_pose, evader_pose, probabilities=None,
@@ -162,7 +167,7 @@ class Planner:
         return np.concatenate([intercept, ball]) / self.payoff.scale_m
 
     def _evader_values(self, pursuer_pose, evader_pose, probabilities, evader_first_omega,
-                       aggregate):
+                       aggregate, situation=None):
         if aggregate not in AGGREGATES:
             raise ValueError(f"aggregate must be one of {AGGREGATES}, got {aggregate!r}")
         if evader_first_omega is None:
@@ -180,11 +185,20 @@ class Planner:
         targets = [t @ rotation + offset for t in local_targets]
         first = None
         if probabilities is not None and aggregate == "expected":
-            probabilities = self._check_probabilities(probabilities)
+            table = getattr(probabilities, "probabilities", None)
             if evader_first_omega is None:
-                m0 = situations.situation_of(self.partition, pursuer_pose, evader_pose)
-                first = probabilities[m0][None, :]
+                m0 = (situations.situation_of(self.partition, pursuer_pose, evader_pose)
+                      if situation is None else situation)
+                if table is not None and self.horizon == 1:     # the one row used
+                    first = self._check_probabilities(table(m0)[None, :], rows=1)
+                    probabilities = first
+                else:
+                    probabilities = self._check_probabilities(
+                        table() if table is not None else probabilities)
+                    first = probabilities[m0][None, :]
             else:
+                probabilities = self._check_probabilities(
+                    table() if table is not None else probabilities)
                 first = np.ones((1, 1), dtype=self.dtype)
         world = []      # E's world states, worked out only if situations are sorted
 
@@ -197,9 +211,9 @@ class Planner:
                             tree.branching, probabilities if first is not None else None, first,
                             aggregate)
 
-    def _check_probabilities(self, probabilities):
+    def _check_probabilities(self, probabilities, rows=None):
         p = np.asarray(probabilities, dtype=self.dtype)
-        expected = (self.partition.size, self.evader_actions_rad_s.size)
+        expected = (self.partition.size if rows is None else rows, self.evader_actions_rad_s.size)
         if p.shape != expected:
             raise ValueError(f"probabilities must have shape {expected} (situations of "
                              f"{self.partition!r}, virtual actions), got {p.shape}")
@@ -217,15 +231,17 @@ class Planner:
         goal = (np.asarray(scenario.GOAL_CENTRE_XY_M)
                 - np.asarray(pursuer_pose[:2], dtype=float)) * inv
         rotation = _rotation_t(pursuer_pose[2])
-        prefixes = np.zeros(1, dtype=np.intp)
-        cumulative = np.zeros(1)
-        paths = np.zeros((1, 1), dtype=self.dtype)      # minimax: E's path sums per prefix
+        prefixes = cumulative = None                    # before depth 0: the empty prefix
+        if aggregate == "minimax":
+            paths = np.zeros((1, 1), dtype=self.dtype)  # E's path sums per prefix
         w1, w2 = self.payoff.weights
         for d in range(k):                              # depths, k <= 4
             half = len(targets[d]) // 2
             prepared = payoff_mod.Payoff.prepare_scaled(targets[d][:half], targets[d][half:],
                                                         goal, self.dtype)
-            sequences = (prefixes[:, None] * n + np.arange(n)).ravel()
+            sequences = (self._first_actions if d == 0 else
+                         (prefixes[:, None] * n + self._first_actions).ravel())
+            count = 1 if d == 0 else prefixes.size
             if sequences.size == self._p_rows[d].shape[0]:          # every sequence
                 rows = self._p_rows[d].copy()
                 rows[:, :2] = self._p_xy[d] @ rotation
@@ -233,15 +249,16 @@ class Planner:
                 rows = self._p_rows[d][sequences]
                 rows[:, :2] = self._p_xy[d][sequences] @ rotation
             if aggregate == "expected":
-                values = cumulative[:, None] + self._expected(rows, prepared, weights,
-                                                              prefixes.size)
+                values = self._expected(rows, prepared, weights, count)
+                if d:
+                    values += cumulative[:, None]
             else:
                 parts = self.payoff.outer_parts(rows, prepared)
                 j = w1 * parts[0] + w2 * parts[1]
                 branch = e_branching[d]
-                paths = (paths[:, None, :, None] + j.reshape(prefixes.size, n, -1, branch))
-                paths = paths.reshape(prefixes.size * n, -1)
-                values = paths.min(axis=1).astype(float).reshape(prefixes.size, n)
+                paths = (paths[:, None, :, None] + j.reshape(count, n, -1, branch))
+                paths = paths.reshape(count * n, -1)
+                values = paths.min(axis=1).astype(float).reshape(count, n)
             values = values.ravel()
             if d == k - 1:
                 return values, sequences
@@ -306,7 +323,8 @@ class Planner:
 
 def _rotation_t(theta):
     """R(theta) transposed: row vectors times it turn by theta counter-clockwise."""
-    c, s = np.cos(float(theta)), np.sin(float(theta))
+    theta = float(theta)
+    c, s = math.cos(theta), math.sin(theta)
     return np.array([[c, s], [-s, c]])
 
 

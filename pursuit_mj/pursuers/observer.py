@@ -74,6 +74,10 @@ class View(typing.NamedTuple):
 class Observer:
     """Runs P's two filters on each observation and names E's observed virtual action.
 
+    The factories are called once, at the first game; every game after starts new tracks on
+    the same filters with their `reset(z0)` (a filter's reset starts a track afresh: a new
+    filter costs about half a millisecond, as much as a game's reset).
+
     After a shot (and from the first step of a game that starts with the ball shot) the ball
     filter restarts from the ball's measurement with the known shot speed along E's estimated
     heading as its initial velocity: the game's rule, better than starting at rest.
@@ -92,7 +96,8 @@ class Observer:
         self._identify = identify
         self.virtual_actions_rad_s = np.asarray(virtual_actions_rad_s, dtype=float)
         self.shot_speed_mps = float(shot_speed_mps)
-        self._evader = self._ball = None
+        self._evader = self._ball = None      # made on the first game, restarted on the next
+        self._tracking = False
         self._evader_mean = self._ball_mean = None
         self._had_ball = None
         self.evader_estimate = None   # the E filter's latest Estimate (mean, cov), for evaluation
@@ -100,7 +105,7 @@ class Observer:
 
     def reset(self):
         """Forgets the track: the next `update` must be a game's first."""
-        self._evader = self._ball = None
+        self._tracking = False
         self._had_ball = None
 
     def update(self, observation, first):
@@ -115,9 +120,11 @@ class Observer:
         delay_b = int(round(float(observation["ball_position_delay"][0])))
         has_ball = bool(observation["evader_has_ball"][0] > 0.5)
         observed = None
-        if first or self._evader is None:
-            self._evader = self._make_evader_filter()
-            self._ball = self._make_ball_filter()
+        if first or not self._tracking:
+            if self._evader is None:
+                self._evader = self._make_evader_filter()
+                self._ball = self._make_ball_filter()
+            self._tracking = True
             self.evader_estimate = self._evader.reset(z_e, delay_cycles=delay_e)
             self._evader_mean = _mean(self.evader_estimate,
                                       np.r_[z_e, scenario.EVADER_SPEED_MPS, 0.0])
@@ -235,7 +242,9 @@ class ObservingPursuer:
     def wheels(self, omega_rad_s):
         """(2,) wheel angular velocities (left, right) in rad/s for P's constant speed and
         omega_rad_s clipped to P's limit; inside +-max wheel speed."""
-        omega = float(np.clip(omega_rad_s, -self.max_omega_rad_s, self.max_omega_rad_s))
+        limit = self.max_omega_rad_s
+        omega = min(max(float(omega_rad_s), -limit), limit)
         left, right = self.geometry.wheel_speeds(self.speed_mps, omega)
         limit = self.geometry.max_wheel_speed_rad_s
-        return np.clip(np.array([left, right], dtype=float), -limit, limit)
+        return np.array([min(max(float(left), -limit), limit),
+                         min(max(float(right), -limit), limit)])

@@ -96,26 +96,29 @@ class Payoff:
         """`prepare` from points already relative to the origin and divided by k: intercept and
         ball (N, 2), goal (2,)."""
         u = goal - ball
-        length = np.hypot(u[:, 0], u[:, 1])
+        ux, uy = u[:, 0], u[:, 1]               # views: normalised in place below
+        length = np.hypot(ux, uy)
         half = 0.5 * length
-        zero = length == 0.0
-        if zero.any():
+        if not length.all():
             # A ball on the goal's centre: the segment is a point; any unit direction with
             # h = 0 then gives the distance to that point.
+            zero = length == 0.0
             u[zero] = (1.0, 0.0)
             length = np.where(zero, 1.0, length)
         u /= length[:, None]
+        ix, iy = intercept[:, 0], intercept[:, 1]
+        bx, by = ball[:, 0], ball[:, 1]
         m = np.zeros((3, 4, len(ball)), dtype=dtype)
         # Rows multiply P's (x, y, x^2 + y^2, 1): d1^2, the position along the shooting line
         # from its midpoint, and the distance across it.
         m[0, :2] = -2.0 * intercept.T
         m[0, 2] = 1.0
-        m[0, 3] = np.einsum("ij,ij->i", intercept, intercept)
+        m[0, 3] = ix * ix + iy * iy
         m[1, :2] = u.T
-        m[1, 3] = -np.einsum("ij,ij->i", ball, u) - half
-        m[2, 0] = -u[:, 1]
-        m[2, 1] = u[:, 0]
-        m[2, 3] = ball[:, 0] * u[:, 1] - ball[:, 1] * u[:, 0]
+        m[1, 3] = -(bx * ux + by * uy) - half
+        m[2, 0] = -uy
+        m[2, 1] = ux
+        m[2, 3] = bx * uy - by * ux
         return Prepared(m, half.astype(dtype))
 
     def p_matrix(self, p_xy, origin, dtype=np.float64):

@@ -104,7 +104,7 @@ class PredictivePursuer(observer.ObservingPursuer):
                 if self.learns and len(self._history) >= back:
                     self._preferences.update(self._history[-back], observed)
             self._history.append(situation)
-            plan = self.decide(pose, view)
+            plan = self.decide(pose, view, situation)
         else:
             self._history.clear()
             plan = self.planner.plan_ball(pose, view.ball)
@@ -113,9 +113,11 @@ class PredictivePursuer(observer.ObservingPursuer):
                                                observed, plan.value)
         return self.wheels(plan.omega_rad_s)
 
-    def decide(self, pursuer_pose, view):
-        """The Plan against a dribbling E, P at pursuer_pose, from P's View of E."""
-        return self.planner.plan(pursuer_pose, view.evader[:3], self._preferences.probabilities())
+    def decide(self, pursuer_pose, view, situation=None):
+        """The Plan against a dribbling E, P at pursuer_pose, from P's View of E (situation:
+        the one now, if sorted already)."""
+        return self.planner.plan(pursuer_pose, view.evader[:3], self._preferences,
+                                 situation=situation)
 
 
 class SelfAdaptivePursuer(PredictivePursuer):
@@ -148,7 +150,7 @@ class EqualPreferencePursuer(PredictivePursuer):
 
     name = "equal_preference"
 
-    def decide(self, pursuer_pose, view):
+    def decide(self, pursuer_pose, view, situation=None):
         return self.planner.plan(pursuer_pose, view.evader[:3], None)
 
 
@@ -157,7 +159,7 @@ class MinimaxPursuer(PredictivePursuer):
 
     name = "minimax"
 
-    def decide(self, pursuer_pose, view):
+    def decide(self, pursuer_pose, view, situation=None):
         return self.planner.plan(pursuer_pose, view.evader[:3], None, aggregate="minimax")
 
 
@@ -183,7 +185,7 @@ class OraclePursuer(PredictivePursuer):
         state = task.game_state(self.env.physics)
         return copy.deepcopy(task.evader)(state)
 
-    def decide(self, pursuer_pose, view):
+    def decide(self, pursuer_pose, view, situation=None):
         command = self.next_command()
         self.last_command = command
         if command.shoot:

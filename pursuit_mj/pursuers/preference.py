@@ -72,8 +72,8 @@ class PreferenceTable:
     def _rows_probabilities(self, counts):
         total = counts.sum(axis=-1, keepdims=True)
         uniform = np.full_like(counts, 1.0 / self.shape[1])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(total > 0.0, counts / np.where(total > 0.0, total, 1.0), uniform)
+        positive = total > 0.0      # counts >= 0: an empty row divides by 1, warning-free
+        return np.where(positive, counts / np.where(positive, total, 1.0), uniform)
 
     def _all_probabilities(self):
         # The whole table every decision, but an update changes one row: keep the last table
