@@ -5,10 +5,17 @@ called straight), without the per-call wrapper: for a 5 x 5 covariance numpy's w
 three to four times the factorisation, and a filter calls these three times a cycle. Any other
 input (another dtype, a stack of matrices) goes to numpy's function itself; if numpy ever moves
 its gufuncs, everything does.
+
+A matrix that fails raises LinAlgError as numpy's functions do, after numpy's RuntimeWarning
+for the invalid value it met (numpy's wrapper silences that warning with an errstate, whose
+cost is the wrapper's again; a filter's covariance fails only when the filter diverges, and it
+warns then anyway).
 """
 
 import numpy as np
+from scipy.linalg import lapack
 
+_potrf = lapack.dpotrf
 try:
     from numpy.linalg import _umath_linalg as _gufuncs
 except ImportError:     # pragma: no cover - numpy without the private module
@@ -25,8 +32,7 @@ def cholesky(a):
     it; raises np.linalg.LinAlgError if a is not positive definite."""
     if not _plain(a):
         return np.linalg.cholesky(a)
-    with np.errstate(invalid="ignore"):
-        factor = _gufuncs.cholesky_lo(a, signature="d->d")
+    factor = _gufuncs.cholesky_lo(a, signature="d->d")
     if not np.isfinite(factor).all():
         raise np.linalg.LinAlgError("Matrix is not positive definite")
     return factor
@@ -37,20 +43,17 @@ def inv(a):
     np.linalg.LinAlgError if a is singular (or the inverse is not finite)."""
     if not _plain(a):
         return np.linalg.inv(a)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        inverse = _gufuncs.inv(a, signature="d->d")
+    inverse = _gufuncs.inv(a, signature="d->d")
     if not np.isfinite(inverse).all():
         raise np.linalg.LinAlgError("Singular matrix")
     return inverse
 
 
 def is_positive_definite(cov):
-    """True if cov is a finite, square, positive definite matrix (its Cholesky succeeds)."""
+    """True if cov is a finite, square, positive definite matrix (its Cholesky succeeds).
+    LAPACK's potrf from scipy, which reports failure in its status, warning-free: only whether
+    the factorisation succeeds is used here, not its numbers."""
     cov = np.asarray(cov, dtype=float)
     if cov.ndim != 2 or cov.shape[0] != cov.shape[1] or not np.isfinite(cov).all():
         return False
-    try:
-        cholesky(cov)
-    except np.linalg.LinAlgError:
-        return False
-    return True
+    return cov.size == 0 or _potrf(cov, lower=1, clean=0)[1] == 0

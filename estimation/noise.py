@@ -91,9 +91,15 @@ class NoiseModel(abc.ABC):
         """Gives the Measurement delivered this cycle for true_pose (3,), or None."""
         if isinstance(true_pose, Measurement) or true_pose is None:
             return self.apply(true_pose)
-        if type(true_pose) is np.ndarray and true_pose.shape == (POSE_DIM,):
+        if type(true_pose) is tuple and len(true_pose) == POSE_DIM:
+            x, y, theta = true_pose
+            plain = type(x) is float and type(y) is float and type(theta) is float
+        else:
+            plain = type(true_pose) is np.ndarray and true_pose.shape == (POSE_DIM,)
+            if plain:
+                x, y, theta = true_pose.tolist()
+        if plain:
             # The task's call, every cycle: the same checks as check_pose, on three floats.
-            x, y, theta = true_pose.tolist()
             if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
                 raise ValueError(f"true_pose must be finite, got {true_pose}")
             pose = np.array([x, y, wrap_scalar(theta)])

@@ -3,7 +3,9 @@ after a warm-up, on one core unless it says otherwise, measured in one run.
 
 Keys of the JSON object (`--json`): physics_rtf, env_step_ratio, closed_loop_rtf,
 closed_loop_fraction, decision_ms {"1".."4"}, filter_update_ms, render_fps, table1_s,
-study_scaling, cruising_physics_rtf, env_step_ratio_total, and notes (why a figure is null).
+study_scaling, cruising_physics_rtf, env_step_ratio_total, closed_loop_fraction_total, and notes
+(why a figure is null). The two ratios are medians over cycles (env_step_ratio) and over games
+(closed_loop_fraction); their _total twins are the ratios of the totals.
 
 physics_rtf, the limit, is bare mj_step on the states of the closed loop's own games (their
 contacts, P pushing E, cost about twice the steps of a quiet scene); cruising_physics_rtf is the
@@ -156,22 +158,28 @@ def closed_loop(quick=False):
     """Whole games (the task, the rule-based evader, the default noise, a CTRV UKF and
     self_adaptive with k = 1, over the Table 1 start angles) and, interleaved cycle by cycle,
     the bare physics steps of the same games (`_PhysicsClock`). Returns (closed-loop rtf,
-    physics rtf): simulated seconds per wall second of the whole loop, and of mj_step alone."""
+    physics rtf, fraction): simulated seconds per wall second of the whole loop and of mj_step
+    alone over all games, and the median over games of each game's bare physics time over its
+    loop time (the figure: a burst of load on this shared machine moves one game's ratio, not
+    the median)."""
     from pursuit_mj import game
 
     envs, make_pursuer, rounds = _closed_loop_games(quick)
     pursuer = make_pursuer()
     simulated = wall = bare = 0.0
+    fractions = []
     for round_ in range(rounds):
         for env in envs:
             clock = _PhysicsClock(pursuer, env)
             env.task.seed(round_)
             started = time.perf_counter()
             result = game.run_game(env, clock)
-            wall += time.perf_counter() - started - clock.own_s
+            game_wall = time.perf_counter() - started - clock.own_s
+            fractions.append(clock.bare_s / game_wall)
+            wall += game_wall
             bare += clock.bare_s
             simulated += result.duration
-    return simulated / wall, simulated / bare
+    return simulated / wall, simulated / bare, statistics.median(fractions)
 
 
 def decision_ms(quick=False):
@@ -250,16 +258,18 @@ def run(quick=False, only=None, progress=False):
             value = None
             notes[key] = f"{type(error).__name__}: {error}"
         if key == "closed_loop":
-            results["closed_loop_rtf"], results["physics_rtf"] = value or (None, None)
+            (results["closed_loop_rtf"], results["physics_rtf"],
+             results["closed_loop_fraction"]) = value or (None, None, None)
         elif key == "env_step":
             results["env_step_ratio"], results["env_step_ratio_total"] = value or (None, None)
         else:
             results[key] = value
     if "physics_rtf" in results and "closed_loop_rtf" in results:
         if results["physics_rtf"] and results["closed_loop_rtf"]:
-            results["closed_loop_fraction"] = results["closed_loop_rtf"] / results["physics_rtf"]
+            results["closed_loop_fraction_total"] = (results["closed_loop_rtf"]
+                                                     / results["physics_rtf"])
         else:
-            results["closed_loop_fraction"] = None
+            results["closed_loop_fraction_total"] = None
             notes["closed_loop_fraction"] = "needs physics_rtf and closed_loop_rtf"
     if (os.cpu_count() or 1) < 2:
         for key in ("table1_s", "study_scaling"):

@@ -135,8 +135,12 @@ class Intercept(base.Task):
         """Reseeds the task (a seed or a numpy RandomState), as a new task with that `random`
         would be: the next episode's start, noise and evader draws follow from it alone. Lets one
         environment (one compiled model) play a chain of games with seeds of their own."""
-        self._random = random if isinstance(random, np.random.RandomState) else \
-            np.random.RandomState(random)
+        if isinstance(random, np.random.RandomState):
+            self._random = random
+        elif random is not None and getattr(self, "_own_random", None) is self._random:
+            self._random.seed(random)      # as RandomState(random), for a fiftieth of the cost
+        else:
+            self._random = self._own_random = np.random.RandomState(random)
 
     def initialize_episode(self, physics):
         evader_seed, evader_noise_seed, ball_noise_seed = self.random.randint(2**31 - 1, size=3)
@@ -280,8 +284,8 @@ class Intercept(base.Task):
         """P's observation, documented key by key in the README; new arrays every call."""
         state = self._state
         p, e, ball = state.pursuer, state.evader, state.ball
-        evader_fresh = self._evader_seen.receive(self._evader_noise(np.array(e[:3])))
-        ball_fresh = self._ball_seen.receive(self._ball_noise(np.array([ball.x, ball.y, 0.0])))
+        evader_fresh = self._evader_seen.receive(self._evader_noise(e[:3]))
+        ball_fresh = self._ball_seen.receive(self._ball_noise((ball.x, ball.y, 0.0)))
         obs = collections.OrderedDict()
         obs["pursuer_pose"] = np.array(p[:3])
         obs["pursuer_velocity"] = np.array(p[3:])

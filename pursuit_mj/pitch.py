@@ -47,7 +47,8 @@ def _ray_hits_mouth_float(x, y, theta):
 
 def distance_to_segment(px, py, ax, ay, bx, by):
     """Distance from point P to the segment A-B (elementwise)."""
-    if all(type(v) is float for v in (px, py, ax, ay, bx, by)):
+    if (type(px) is float and type(py) is float and type(ax) is float and type(ay) is float
+            and type(bx) is float and type(by) is float):
         return _distance_to_segment_float(px, py, ax, ay, bx, by)
     abx, aby = bx - ax, by - ay
     length2 = abx * abx + aby * aby

@@ -10,7 +10,7 @@ from pursuit_mj.pursuers import timing
 
 KEYS = {"physics_rtf", "env_step_ratio", "closed_loop_rtf", "closed_loop_fraction",
         "decision_ms", "filter_update_ms", "render_fps", "table1_s", "study_scaling", "notes",
-        "cruising_physics_rtf", "env_step_ratio_total"}
+        "cruising_physics_rtf", "env_step_ratio_total", "closed_loop_fraction_total"}
 
 
 @pytest.fixture(scope="module")

@@ -154,6 +154,7 @@ def test_reset_without_a_measurement_waits_for_the_first():
 
 
 @pytest.mark.parametrize("name", ["ctrv_ukf", "ctrv_ekf", "ctrv_imm"])
+@pytest.mark.filterwarnings("ignore:invalid value encountered in cholesky:RuntimeWarning")
 def test_a_covariance_that_stops_being_positive_definite_is_reported_and_reinitialised(name):
     f = _make(name)
     truth = _circle_poses(20)

@@ -20,6 +20,8 @@ def test_cholesky_and_inverse_are_numpys_to_the_last_bit():
         assert np.array_equal(linalg.inv(S), np.linalg.inv(S))
 
 
+@pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning",
+                            "ignore:divide by zero:RuntimeWarning")
 def test_not_positive_definite_and_singular_raise_linalgerror():
     with pytest.raises(np.linalg.LinAlgError):
         linalg.cholesky(-np.eye(3))

@@ -109,6 +109,7 @@ class Planner:
             self._p_rows.append(rows)
         self._e_targets = [self._local_targets(s) for s in self._e_tree.local]
         self._first_actions = np.arange(self.pursuer_actions_rad_s.size)
+        self._goal_xy = np.asarray(scenario.GOAL_CENTRE_XY_M, dtype=float)
 
     def __repr__(self):
         width = f", beam_width={self.beam_width}" if self.beam_width else ""
@@ -228,8 +229,7 @@ class Planner:
         """
         n, k = self.pursuer_actions_rad_s.size, self.horizon
         inv = 1.0 / self.payoff.scale_m
-        goal = (np.asarray(scenario.GOAL_CENTRE_XY_M)
-                - np.asarray(pursuer_pose[:2], dtype=float)) * inv
+        goal = (self._goal_xy - np.asarray(pursuer_pose[:2], dtype=float)) * inv
         rotation = _rotation_t(pursuer_pose[2])
         prefixes = cumulative = None                    # before depth 0: the empty prefix
         if aggregate == "minimax":

@@ -178,8 +178,8 @@ def classify(partition, px, py, ptheta, ex, ey, etheta):
 
 def situation_of(partition, pursuer_pose, evader_pose):
     """The category (int) of one state: P's and E's poses (x m, y m, theta rad)."""
-    px, py, pt = (float(v) for v in pursuer_pose[:3])
-    ex, ey, et = (float(v) for v in evader_pose[:3])
+    px, py, pt = _floats(pursuer_pose)
+    ex, ey, et = _floats(evader_pose)
     one = getattr(partition, "one", None)
     if one is None:
         return int(classify(partition, px, py, pt, ex, ey, et))
@@ -188,3 +188,10 @@ def situation_of(partition, pursuer_pose, evader_pose):
         raise ValueError(f"partition {partition!r} returned category {m!r}, outside [0, "
                          f"{partition.size})")
     return int(m)
+
+
+def _floats(pose):
+    # The first three numbers of a pose as Python floats (a float array's tolist: every cycle).
+    if type(pose) is np.ndarray and pose.dtype == np.float64 and pose.ndim == 1:
+        return pose[:3].tolist()
+    return [float(v) for v in pose[:3]]
