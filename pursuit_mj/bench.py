@@ -3,16 +3,18 @@ after a warm-up, on one core unless it says otherwise, measured in one run.
 
 Keys of the JSON object (`--json`): physics_rtf, env_step_ratio, closed_loop_rtf,
 closed_loop_fraction, decision_ms {"1".."4"}, filter_update_ms, render_fps, table1_s,
-study_scaling, cruising_physics_rtf, env_step_ratio_total, closed_loop_fraction_total, and notes
-(why a figure is null). The two ratios are medians over cycles (env_step_ratio) and over games
-(closed_loop_fraction); their _total twins are the ratios of the totals.
+study_scaling, cruising_physics_rtf, env_step_ratio_total, closed_loop_fraction_total,
+cycle_breakdown_us {part: us per control cycle}, and notes (why a figure is null). The two
+ratios are medians, over cycles (env_step_ratio) and over games (closed_loop_fraction); their
+_total twins are the ratios of the totals.
 
 physics_rtf, the limit, is bare mj_step on the states of the closed loop's own games (their
 contacts, P pushing E, cost about twice the steps of a quiet scene); cruising_physics_rtf is the
-same scene with few contacts, for comparison with other simulators' figures. `quick=True` shrinks every measurement to a
-smoke test (CI), whose figures are not the benchmark's.
+same scene with few contacts, for comparison with other simulators' figures. `quick=True`
+shrinks every measurement to a smoke test (CI), whose figures are not the benchmark's.
 """
 
+import collections
 import json
 import os
 import statistics
@@ -107,21 +109,73 @@ def env_step_timings(quick=False):
     return float(np.median(ratios)), float(np.sum(env_s) / np.sum(bare_s))
 
 
-def _closed_loop_games(quick):
-    """The closed loop's games: (envs, a fresh pursuer factory, rounds)."""
+def _closed_loop_games(quick, wrap_filter=None):
+    """The closed loop's games: (envs, a fresh pursuer factory, rounds); wrap_filter, if given,
+    is applied to each E filter made."""
     from estimation import filters, noise
     from pursuit_mj import pursuers, suite
 
     def ukf():
-        return filters.make("ctrv_ukf", dt=scenario.CONTROL_PERIOD_S,
+        made = filters.make("ctrv_ukf", dt=scenario.CONTROL_PERIOD_S,
                             measurement_noise=noise.GaussianPose(
                                 scenario.OBSERVATION_SIGMA_XY_M,
                                 scenario.OBSERVATION_SIGMA_THETA_RAD))
+        return made if wrap_filter is None else wrap_filter(made)
 
     angles = scenario.TABLE1_START_ANGLES_RAD[::5] if quick else scenario.TABLE1_START_ANGLES_RAD
     envs = [suite.load("intercept", "dribble", task_kwargs={"start_angle": a}) for a in angles]
     return envs, lambda: pursuers.make("self_adaptive", horizon=1, evader_filter=ukf), \
         (1 if quick else 5)
+
+
+def cycle_breakdown_us(quick=False):
+    """Where a control cycle of the closed loop's games goes, in microseconds per cycle (the
+    profile behind closed_loop_fraction): timers around the physics step, the task's own work
+    (evader, noise, judge, observation, reward), the E filter, the rest of the observer, the
+    decision, and everything else (dm_control's step, the pursuer's own work, run_game's
+    record, the resets), over the same games as `closed_loop`, without the physics clock."""
+    from pursuit_mj import game
+
+    spent = collections.Counter()
+
+    def timed(owner, name, part):
+        inner = getattr(owner, name)
+
+        def wrapper(*args, **kwargs):
+            started = time.perf_counter()
+            try:
+                return inner(*args, **kwargs)
+            finally:
+                spent[part] += time.perf_counter() - started
+        setattr(owner, name, wrapper)       # on the instance: the class stays as it is
+        return owner
+
+    envs, make_pursuer, rounds = _closed_loop_games(
+        quick, wrap_filter=lambda f: timed(f, "update", "E filter"))
+    for env in envs:
+        timed(env.physics, "step", "physics")
+        for name in ("before_step", "after_step", "get_observation", "get_reward",
+                     "get_termination"):
+            timed(env.task, name, "task")
+    pursuer = make_pursuer()
+    timed(pursuer.observer, "update", "observer")
+    timed(pursuer, "decide", "decision")
+    cycles, wall = 0, 0.0
+    for round_ in range(rounds + 1):           # the first round warms up
+        if round_ == 1:
+            spent.clear()
+            cycles, wall = 0, 0.0
+        for env in envs:
+            env.task.seed(round_)
+            started = time.perf_counter()
+            cycles += len(game.run_game(env, pursuer).trajectory["time"])
+            wall += time.perf_counter() - started
+    spent["observer"] -= spent["E filter"]     # the observer's time holds the filter's
+    parts = {part: 1e6 * spent[part] / cycles for part in
+             ("physics", "task", "E filter", "observer", "decision")}
+    parts["other"] = 1e6 * wall / cycles - sum(parts.values())
+    parts["total"] = 1e6 * wall / cycles
+    return parts
 
 
 class _PhysicsClock:
@@ -227,6 +281,7 @@ def filter_update_ms(quick=False):
 
 MEASUREMENTS = {
     "closed_loop": closed_loop,
+    "cycle_breakdown_us": cycle_breakdown_us,
     "cruising_physics_rtf": cruising_physics_rtf,
     "env_step": env_step_timings,
     "decision_ms": decision_ms,

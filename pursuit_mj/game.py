@@ -105,23 +105,51 @@ def run_game(env, pursuer, reset_pursuer=True):
                       trajectory)
 
 
-def identification(trajectory, after_s=1.0, contact_free=False):
-    """(cycles, correct): the cycles from `after_s` s of game time on while E dribbles in which
-    P observed a virtual action, and how many of them were E's command in the cycle that the
-    observation shows (the one before) rounded to the nearest virtual action. `contact_free`
-    keeps only cycles in which P and E did not touch."""
+def identification(trajectory, after_s=1.0, contact_free=False, steady=False, guess="observed",
+                   shift=1):
+    """(cycles, correct): the cycles in which P observed a virtual action (`observed_action`
+    >= 0, a fresh view of a dribbling E), from `after_s` s of game time on (None: all), and how
+    many of them name E's command in the cycle that the observation shows (`shift` rows before:
+    1 + latency) rounded to the nearest virtual action.
+
+    guess: "observed", P's observed action; or "body", E's true turn rate at the observation
+    rounded the same way (what a perfect filter would report: how closely E's body follows
+    its command). contact_free keeps the cycles in which P and E did not touch; steady those
+    whose rounded command is the one of the cycle before. The command is
+    `evader_omega_command` where a trajectory has it, else `evader_omega`; `time` and `contact`
+    are needed only by the options that use them."""
     from estimation import identification as ident
 
-    observed = trajectory["observed_action"][1:]
-    command = trajectory["evader_omega"][:-1]
-    keep = ((observed >= 0) & np.isfinite(command) & trajectory["evader_has_ball"][1:]
-            & (trajectory["time"][1:] >= after_s - 1e-9))
+    actions = scenario.EVADER_VIRTUAL_ACTIONS_RAD_S
+    key = "evader_omega_command" if "evader_omega_command" in trajectory else "evader_omega"
+    command = np.asarray(trajectory[key], dtype=float).ravel()
+    observed = np.asarray(trajectory["observed_action"]).astype(int).ravel()
+    n = min(observed.size, command.size)
+    if n <= shift:
+        return 0, 0
+    rows = np.arange(shift, n)                     # observation rows; their command: rows - shift
+    keep = (observed[rows] >= 0) & np.isfinite(command[rows - shift])
+    if after_s is not None:
+        keep &= np.asarray(trajectory["time"], dtype=float).ravel()[rows] >= after_s - 1e-9
     if contact_free:
-        keep &= ~trajectory["contact"][:-1]
+        keep &= ~np.asarray(trajectory["contact"], dtype=bool).ravel()[rows - shift]
+    truth = np.full(n, -1)
+    finite = np.isfinite(command[:n])
+    truth[finite] = ident.nearest_virtual_action(command[:n][finite], actions)
+    if steady:
+        before = np.maximum(rows - shift - 1, 0)
+        keep &= (rows - shift >= 1) & (truth[rows - shift] == truth[before])
     if not keep.any():
         return 0, 0
-    truth = ident.nearest_virtual_action(command[keep], scenario.EVADER_VIRTUAL_ACTIONS_RAD_S)
-    return int(keep.sum()), int(np.sum(observed[keep] == truth))
+    rows = rows[keep]
+    if guess == "observed":
+        named = observed[rows]
+    elif guess == "body":
+        rate = np.asarray(trajectory["evader_velocity"], dtype=float).reshape(-1, 2)[rows, 1]
+        named = np.atleast_1d(ident.nearest_virtual_action(rate, actions))
+    else:
+        raise ValueError(f"guess must be 'observed' or 'body', got {guess!r}")
+    return int(rows.size), int(np.sum(named == truth[rows - shift]))
 
 
 def _array(key, values):

@@ -26,7 +26,9 @@ FILES = ("config.json", "table1.md", "games.csv", "cumulative_wins.png", "paths.
          "trajectories.npz")
 CSV_COLUMNS = ("angle_rad", "pursuer", "game", "outcome", "pursuer_won", "duration_s", "seed",
                "cycles", "contact_cycles", "identified_cycles", "identified_correct",
-               "free_identified_cycles", "free_identified_correct")
+               "free_identified_cycles", "free_identified_correct",
+               "steady_free_identified_cycles", "steady_free_identified_correct",
+               "body_as_commanded")
 
 # The paper's Table 1: the games P won, out of 50, for each start angle.
 _ALL = tuple(range(1, 51))
@@ -112,6 +114,9 @@ def run_chain(config, angle_index, pursuer_name, keep_games=None):
         trajectory = result.trajectory
         cycles, correct = game.identification(trajectory)
         free_cycles, free_correct = game.identification(trajectory, contact_free=True)
+        steady_cycles, steady_correct = game.identification(trajectory, contact_free=True,
+                                                            steady=True)
+        _, body_correct = game.identification(trajectory, guess="body")
         rows.append({"angle_rad": angle, "pursuer": pursuer_name, "game": index + 1,
                      "outcome": result.outcome, "pursuer_won": int(result.pursuer_won),
                      "duration_s": round(float(result.duration), 6), "seed": seed,
@@ -119,7 +124,10 @@ def run_chain(config, angle_index, pursuer_name, keep_games=None):
                      "contact_cycles": int(trajectory["contact"].sum()),
                      "identified_cycles": cycles, "identified_correct": correct,
                      "free_identified_cycles": free_cycles,
-                     "free_identified_correct": free_correct})
+                     "free_identified_correct": free_correct,
+                     "steady_free_identified_cycles": steady_cycles,
+                     "steady_free_identified_correct": steady_correct,
+                     "body_as_commanded": body_correct})
         if index + 1 in (keep_games or (1, config.games)):
             kept[index + 1] = _trajectory_arrays(result.trajectory)
     table = pursuer.preferences.to_text() if getattr(pursuer, "learns", False) else None
@@ -268,22 +276,24 @@ def markdown(config, rows):
         for n in config.pursuers) + " |")
     lines += ["", "What the games show (all games of each chain): mean duration; share of control "
               "cycles in which P and E touch (P pushing E); E's command identified from P's "
-              "filter after the first second, in all cycles and in cycles without contact.", "",
+              "filter after the first second, in all cycles, in cycles without contact, and in "
+              "those whose command is the cycle before's; and, in the same cycles as the "
+              "first, E's true turn rate rounded as the command is (what a perfect filter "
+              "would report).", "",
               "| start angle (rad) | pursuer | mean duration (s) | P-E contact | identified | "
-              "identified, no contact |", "|---|---|---|---|---|---|"]
-    for angle in config.angles:
-        for name in config.pursuers:
-            mine = [r for r in rows if r["angle_rad"] == angle and r["pursuer"] == name]
-            lines.append(f"| {angle:g} | {name} | "
-                         f"{np.mean([r['duration_s'] for r in mine]):.1f} | "
-                         f"{_share(mine, 'contact_cycles', 'cycles')} | "
-                         f"{_share(mine, 'identified_correct', 'identified_cycles')} | "
-                         f"{_share(mine, 'free_identified_correct', 'free_identified_cycles')} |")
-    every = [r for r in rows]
-    lines.append(f"| all | all | {np.mean([r['duration_s'] for r in every]):.1f} | "
-                 f"{_share(every, 'contact_cycles', 'cycles')} | "
-                 f"{_share(every, 'identified_correct', 'identified_cycles')} | "
-                 f"{_share(every, 'free_identified_correct', 'free_identified_cycles')} |")
+              "identified, no contact | no contact, steady command | E's body as commanded |",
+              "|---|---|---|---|---|---|---|---|"]
+    groups = [(f"{angle:g}", name, [r for r in rows if r["angle_rad"] == angle
+                                    and r["pursuer"] == name])
+              for angle in config.angles for name in config.pursuers]
+    for angle, name, mine in groups + [("all", "all", list(rows))]:
+        lines.append(
+            f"| {angle} | {name} | {np.mean([r['duration_s'] for r in mine]):.1f} | "
+            f"{_share(mine, 'contact_cycles', 'cycles')} | "
+            f"{_share(mine, 'identified_correct', 'identified_cycles')} | "
+            f"{_share(mine, 'free_identified_correct', 'free_identified_cycles')} | "
+            f"{_share(mine, 'steady_free_identified_correct', 'steady_free_identified_cycles')} | "
+            f"{_share(mine, 'body_as_commanded', 'identified_cycles')} |")
     note = (f"\n{config.games} games per angle, horizon k = {config.horizon}, observation noise "
             f"sigma_xy = {config.sigma_xy_m} m, sigma_theta = {config.sigma_theta_rad} rad, "
             f"seed {config.seed}. Outcomes in brackets: c capture, o ball out, s ball stopped, "

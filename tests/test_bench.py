@@ -25,6 +25,10 @@ def test_every_figure_is_measured_and_the_json_is_valid(quick_json):
     for key in KEYS - {"notes", "decision_ms"}:
         assert isinstance(results[key], float) and results[key] > 0, key
     assert set(results["decision_ms"]) == {"1", "2", "3", "4"}
+    parts = results["cycle_breakdown_us"]
+    assert set(parts) == {"physics", "task", "E filter", "observer", "decision", "other", "total"}
+    assert all(parts[p] > 0 for p in ("physics", "task", "E filter", "decision", "total"))
+    assert abs(sum(v for k, v in parts.items() if k != "total") - parts["total"]) < 1e-6
 
 
 def test_a_figure_that_cannot_be_measured_is_null_with_a_reason(monkeypatch):

@@ -26,7 +26,7 @@ listed in `missing`, so that a study still runs on a game that records less.
 import numpy as np
 
 from estimation import consistency, ctrv, identification
-from pursuit_mj import scenario
+from pursuit_mj import game, scenario
 
 STATE_DIM = 5
 NEES_BAND = consistency.chi2_band(STATE_DIM, 1)
@@ -46,19 +46,9 @@ def _command(trajectory):
 
 def identification_sums(trajectory, shift=1):
     """(cycles, correct): rows with an observed action and a known command `shift` rows
-    before, and how many of them match that command's nearest virtual action."""
-    observed = np.asarray(trajectory["observed_action"]).astype(int).ravel()
-    command = _command(trajectory)
-    n = min(observed.size, command.size)
-    if n <= shift:
-        return 0, 0
-    observed, command = observed[shift:n], command[:n - shift]
-    valid = (observed >= 0) & np.isfinite(command)
-    if not np.any(valid):
-        return 0, 0
-    truth = identification.nearest_virtual_action(command[valid],
-                                                  scenario.EVADER_VIRTUAL_ACTIONS_RAD_S)
-    return int(valid.sum()), int(np.sum(np.atleast_1d(truth) == observed[valid]))
+    before, and how many of them match that command's nearest virtual action
+    (`game.identification` over the whole game)."""
+    return game.identification(trajectory, after_s=None, shift=shift)
 
 
 def rate_identification_sums(trajectory):
