@@ -10,7 +10,7 @@ import sqlite3
 
 import pytest
 
-from pursuit_mj.study import bench, command, config, games, store
+from pursuit_mj.study import bench, command, config, games, provenance, store
 
 EXAMPLES = pathlib.Path(__file__).resolve().parent.parent / "examples"
 SMALL = EXAMPLES / "small-study.toml"
@@ -228,3 +228,56 @@ def test_one_run_at_a_time_per_directory(tmp_path):
         with pytest.raises(store.StoreError, match="in use by another run"):
             command.main(SMALL, tmp_path, workers=1, progress=False)
     assert not (tmp_path / store.FILENAME).exists()
+
+
+def _delete_last_chain(path):
+    connection = sqlite3.connect(path)
+    with connection:
+        cell, chain = connection.execute("SELECT cell_id, chain FROM games LIMIT 1").fetchone()
+        connection.execute("DELETE FROM games WHERE cell_id = ? AND chain = ?", (cell, chain))
+        connection.execute("DELETE FROM timings WHERE cell_id = ? AND chain = ?", (cell, chain))
+    connection.close()
+
+
+def test_a_study_is_not_resumed_by_other_code_unless_forced(small, tmp_path, monkeypatch):
+    """The database records the digest of the code that played its games. With games left to
+    play, other code is refused (nothing touched) unless --force moves the games aside; with
+    nothing to play the report is written from the stored games, with a note."""
+    study, out, _ = small
+    with store.Store(out / store.FILENAME) as database:
+        assert database.code_digest() == provenance.code_digest()
+    assert f"`{provenance.code_digest()}`" in (out / "report.md").read_text()
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    monkeypatch.setattr(provenance, "code_digest", lambda: "0123456789abcdef")
+    finished = command.run_study(study, copy, workers=1, progress=False)
+    assert finished.played == 0 and any("0123456789abcdef" in n for n in finished.notes)
+    _delete_last_chain(copy / store.FILENAME)
+    before = _rows(copy)
+    with pytest.raises(store.StoreError, match="played by other code"):
+        command.run_study(study, copy, workers=1, progress=False)
+    assert _rows(copy) == before
+    forced = command.run_study(study, copy, workers=2, force=True, progress=False)
+    assert forced.played == study.total_games and len(list(copy.glob("study.sqlite.replaced-*")))
+    with store.Store(copy / store.FILENAME) as database:
+        assert database.code_digest() == "0123456789abcdef"
+
+
+def test_the_code_digest_reads_the_game_files_and_library_versions(monkeypatch, tmp_path):
+    root = provenance.ROOT
+    assert all((root / name).is_file() for name in provenance.PRESENTATION)
+    listed = {name for name, _ in provenance.game_files()}
+    assert "pursuit_mj/intercept.py" in listed and "models/scene.xml" in listed
+    assert not listed & provenance.PRESENTATION
+    source = tmp_path / "a.py"
+    source.write_text("x = 1\n")
+    monkeypatch.setattr(provenance, "game_files", lambda: [("a.py", source)])
+    digests = []
+    for change in (lambda: None, lambda: source.write_text("x = 2\n"),
+                   lambda: monkeypatch.setattr(provenance, "library_versions",
+                                               lambda: {"numpy": "0.0"})):
+        change()
+        provenance.code_digest.cache_clear()
+        digests.append(provenance.code_digest())
+    provenance.code_digest.cache_clear()
+    assert len(set(digests)) == 3

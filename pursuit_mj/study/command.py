@@ -77,13 +77,30 @@ def run_study(study, out, workers=None, backend="local", force=False, address=No
 
 
 def _run_locked(study, out, workers, backend, force, address, progress, games, started):
-    from pursuit_mj.study import backends, report
+    from pursuit_mj.study import backends, provenance, report
 
     database, note = store.Store.open(out, study, force=force)
     notes = [note] if note else []
+    units = database.missing_units(study.units())
+    played_by, code = database.code_digest(), provenance.code_digest()
+    if played_by != code:
+        if units and played_by is not None:
+            database.close()
+            if not force:
+                raise store.StoreError(
+                    f"{database.path} holds games played by other code (digest {played_by}; "
+                    f"this code is {code}: a game's source file, a model or a library version "
+                    "changed); resuming would mix the two. Choose another --out, or pass "
+                    "--force to move them aside and start anew")
+            database, note = store.Store.open(out, study, replace=True)
+            notes.append(note)
+            units = database.missing_units(study.units())
+        else:
+            notes.append(f"the stored games were played by code {played_by or 'of unknown digest'}"
+                         f"; this code is {code}" + ("" if units else
+                                                    " (nothing to play: the report is theirs)"))
     played = 0
     with database:
-        units = database.missing_units(study.units())
         if units:
             runner = backends.make(backend, workers, address=address, games=games)
             run_id = database.start_run(backend, workers)

@@ -211,8 +211,8 @@ def _num(value, digits=3):
     return "-" if value is None or math.isnan(value) else f"{value:.{digits}g}"
 
 
-def markdown(study, summary, runs):
-    """The report's Markdown text."""
+def markdown(study, summary, runs, code=None):
+    """The report's Markdown text; code: the digest of the code that played the games."""
     d = study.describe()
     starts = "random starts" if study.task == "random" else (
         "start angles " + ", ".join(f"{a:g}" for a in study.start_angles) + " rad")
@@ -230,6 +230,9 @@ def markdown(study, summary, runs):
               f"horizons {', '.join(map(str, study.horizons))}",
               f"- {sum(c['games'] for c in summary['cells'])} games stored of "
               f"{study.total_games}; {len(summary['failed'])} failed"]
+    if code:
+        lines.append(f"- games played by code `{code}` (`pursuit_mj.study.provenance`: the "
+                     "game's sources, the models and the library versions)")
     for run in runs:
         if run["finished_unix"] and run["games"]:
             seconds = run["finished_unix"] - run["started_unix"]
@@ -293,7 +296,9 @@ def write(study, store, out):
 
     summary = summarise(study, store.rows())
     plot(study, summary, out)
-    atomic.write_text(out / "report.md", markdown(study, summary, store.runs()))
+    code = store.code_digest()
+    atomic.write_text(out / "report.md", markdown(study, summary, store.runs(), code))
     atomic.write_text(out / "summary.json", json.dumps(
-        _json_safe({"study": study.describe(), **summary}), indent=1) + "\n")
+        _json_safe({"study": study.describe(), "code_digest": code, **summary}), indent=1)
+        + "\n")
     return summary

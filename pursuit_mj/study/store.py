@@ -1,7 +1,8 @@
 """A study's SQLite database (`DIR/study.sqlite`): one row per game, keyed by its cell and seed.
 
 Tables:
-- `meta` (key, value): schema version, the study's digest and description;
+- `meta` (key, value): schema version, the study's digest and description, and the digest of
+  the code that plays its games (`provenance`: a study is never resumed by other code);
 - `cells` (cell_id, key_json): what each cell is;
 - `games`: one row per game (GAME_COLUMNS), primary key (cell_id, seed), unique (cell_id,
   chain, game); nothing in it depends on the machine, the backend or the clock;
@@ -26,6 +27,8 @@ import os
 import pathlib
 import sqlite3
 import time
+
+from pursuit_mj.study import provenance
 
 SCHEMA_VERSION = 1
 FILENAME = "study.sqlite"
@@ -145,7 +148,8 @@ def _create(path, study):
         connection.executemany("INSERT INTO meta VALUES (?, ?)", [
             ("schema_version", str(SCHEMA_VERSION)), ("study_digest", study.digest()),
             ("study_name", study.name), ("study_json", json.dumps(study.describe())),
-            ("created_unix", repr(time.time()))])
+            ("created_unix", repr(time.time())), ("code_digest", provenance.code_digest()),
+            ("libraries_json", json.dumps(provenance.library_versions()))])
         connection.executemany("INSERT INTO cells VALUES (?, ?)", [
             (cell.cell_id, json.dumps(cell.key(), sort_keys=True)) for cell in study.cells()])
         connection.execute("COMMIT")
@@ -163,11 +167,11 @@ class Store:
         self.connection.execute("PRAGMA journal_mode=WAL")
 
     @classmethod
-    def open(cls, out, study, force=False):
+    def open(cls, out, study, force=False, replace=False):
         """The study's database in `out`, created if absent. One holding another study is
         refused unless `force`, which moves it aside (`study.sqlite.replaced-<time>`) and starts
-        anew; a corrupt one is always refused. Gives (store, note) with note saying what was
-        done, or None."""
+        anew (`replace` moves aside even one of this study); a corrupt one is always refused.
+        Gives (store, note) with note saying what was done, or None."""
         out = pathlib.Path(out)
         try:
             out.mkdir(parents=True, exist_ok=True)
@@ -178,8 +182,8 @@ class Store:
         path, note = out / FILENAME, None
         if path.exists():
             meta = check(path)
-            if meta.get("study_digest") != study.digest():
-                if not force:
+            if replace or meta.get("study_digest") != study.digest():
+                if not (force or replace):
                     raise StoreError(
                         f"{path} holds the results of another study ({meta.get('study_name')!r}"
                         f", a different grid or seed); choose another --out, or pass --force to "
@@ -206,6 +210,11 @@ class Store:
 
     def meta(self):
         return dict(self.connection.execute("SELECT key, value FROM meta"))
+
+    def code_digest(self):
+        """The `provenance.code_digest` of the code that created this database (None for one
+        made before the digest was recorded)."""
+        return self.meta().get("code_digest")
 
     def chain_counts(self):
         """{(cell_id, chain): games stored}."""
