@@ -78,17 +78,25 @@ class _CtrvSigmaPoints(MerweScaledSigmaPoints):
 
 class _CtrvUKF(UnscentedKalmanFilter):
     """filterpy's UKF, with the CTRV process noise worked out from the state before each predict
-    (it turns with the heading), and the angle-aware unscented transform and cross covariance
-    of `ctrv` in their vectorised form."""
+    (it turns with the heading), the angle-aware unscented transform of `ctrv` in its
+    vectorised form, and, for the pose measurement, which is linear, the unscented update in
+    closed form (the sigma points' moments of a linear measurement are the state's own)."""
 
     def __init__(self, process_noise_fn, **kwargs):
         super().__init__(**kwargs)
         self.process_noise_fn = process_noise_fn
 
     def predict(self, dt=None, UT=ctrv.unscented_transform, fx=None, **fx_args):
-        self.Q = self.process_noise_fn(self.x, self._dt if dt is None else dt)
-        super().predict(dt=dt, UT=UT, fx=fx, **fx_args)
+        # filterpy's predict: sigma points through fx, then the unscented transform. filterpy
+        # then draws sigma points again about the prior for its update; the pose update below
+        # needs none, and an update of another kind draws them itself.
+        dt = self._dt if dt is None else dt
+        self.Q = self.process_noise_fn(self.x, dt)
+        self.compute_process_sigmas(dt, fx, **fx_args)
+        self.x, self.P = UT(self.sigmas_f, self.Wm, self.Wc, self.Q, self.x_mean,
+                            self.residual_x)
         self.P = 0.5 * (self.P + self.P.T)     # round-off would otherwise make P drift asymmetric
+        self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
 
     def compute_process_sigmas(self, dt, fx=None, **fx_args):
         if fx_args or (fx if fx is not None else self.fx) is not ctrv.fx:
@@ -101,16 +109,19 @@ class _CtrvUKF(UnscentedKalmanFilter):
     def update(self, z, R=None, UT=ctrv.unscented_transform, hx=None, **hx_args):
         if (z is None or hx_args or (hx if hx is not None else self.hx) is not ctrv.hx
                 or (R is not None and np.isscalar(R))):
+            self.sigmas_f = self.points_fn.sigma_points(self.x, self.P)    # filterpy's, about x
             return super().update(z, R=R, UT=UT, hx=hx, **hx_args)
-        # filterpy's update step by step; ctrv.hx of every sigma point is its first three
-        # columns, taken at once.
+        # filterpy's update step by step. The pose measurement is linear (ctrv.hx takes x, y
+        # and theta), so the sigma points' predicted measurement, its covariance and the cross
+        # covariance are x[:3], P[:3, :3] + R and P[:, :3] exactly: filterpy's update with
+        # those moments in closed form, the unscented update of a linear measurement.
         if R is None:
             R = self.R
-        self.sigmas_h = self.sigmas_f[:, :ctrv.MEASUREMENT_DIM].copy()
-        zp, self.S = UT(self.sigmas_h, self.Wm, self.Wc, R, self.z_mean, self.residual_z)
+        m = ctrv.MEASUREMENT_DIM
+        zp = self.x[:m]
+        self.S = self.P[:m, :m] + R
         self.SI = self.inv(self.S)
-        Pxz = self.cross_variance(self.x, zp, self.sigmas_f, self.sigmas_h)
-        self.K = np.dot(Pxz, self.SI)
+        self.K = np.dot(self.P[:, :m], self.SI)
         self.y = self.residual_z(z, zp)
         self.x = self.state_add(self.x, np.dot(self.K, self.y))
         self.P = self.P - np.dot(self.K, np.dot(self.S, self.K.T))
@@ -259,9 +270,6 @@ class CtrvUKF(_OneKalman, _Ctrv):
         self.kf.P = 0.5 * (self.kf.P + self.kf.P.T)
         return self.kf.y.copy(), self.kf.S.copy()
 
-    def _prepare_same_time_update(self):
-        self.kf.sigmas_f = self.kf.points_fn.sigma_points(self.kf.x, self.kf.P)
-
 
 class CtrvEKF(_OneKalman, _Ctrv):
     """Extended Kalman filter on the CTRV model; same state and parameters as CtrvUKF."""
@@ -369,8 +377,6 @@ class CtrvIMM(_Ctrv):
         return y, S
 
     def _prepare_same_time_update(self):
-        for f in self.models:
-            f.sigmas_f = f.points_fn.sigma_points(f.x, f.P)
         self.imm.cbar = self.imm.mu.copy()       # no time passes: no Markov step
 
     def _snapshot(self):

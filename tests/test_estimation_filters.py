@@ -273,3 +273,31 @@ def test_the_benchmark_function_measures_the_ukf():
     from estimation.timing import ukf_update_ms
     ms = ukf_update_ms(repeats=50, warmup=10)
     assert 0.0 < ms < 50.0
+
+
+@pytest.mark.parametrize("heading", [0.4, np.pi - 0.01])
+def test_the_closed_form_pose_update_is_filterpys_sigma_point_update(heading):
+    """The pose measurement is linear, so the UKF's update in closed form (moments x[:3],
+    P[:3, :3] + R, P[:, :3]) gives filterpy's sigma-point update, also with the heading next
+    to the wrap at pi."""
+    import copy
+
+    from filterpy.kalman import UnscentedKalmanFilter
+
+    rng = np.random.default_rng(4)
+    poses = _circle_poses(30)
+    poses[:, 2] = ctrv.wrap_angle(poses[:, 2] + heading)
+    f = _make("ctrv_ukf")
+    f.reset(poses[0, :3])
+    for pose in poses[1:20]:
+        f.update(pose[:3] + rng.normal(0.0, 0.05, 3))
+    for pose in poses[20:]:
+        f.kf.predict()
+        theirs = copy.deepcopy(f.kf)
+        z = pose[:3] + rng.normal(0.0, 0.05, 3)
+        f.kf.update(z)
+        theirs.sigmas_f = theirs.points_fn.sigma_points(theirs.x, theirs.P)
+        UnscentedKalmanFilter.update(theirs, z, UT=ctrv.unscented_transform)
+        np.testing.assert_allclose(f.kf.x, theirs.x, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(f.kf.P, theirs.P, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(f.kf.S, theirs.S, rtol=0, atol=1e-12)

@@ -116,16 +116,58 @@ def test_oracle_first_step_and_ball_plan():
     assert plan.value == pytest.approx(0.5 * math.exp(-0.125) + 0.5 * math.exp(-0.1))
 
 
+def step(s, w):
+    """One of SCENARIO.md's predictions: 1.5 m/s at w rad/s for T = 1 s."""
+    return prediction.unicycle(s[0], s[1], s[2], 1.5, w, 1.0)
+
+
+def single(p, e):
+    """J for P at p against a dribbling E at e, from the features."""
+    d1 = features.d1_intercept(p[0], p[1], e[0], e[1], e[2], FRONT_M)
+    bx, by = e[0] + DRIBBLER_M * math.cos(e[2]), e[1] + DRIBBLER_M * math.sin(e[2])
+    return features.single_payoff(d1, features.d2_shooting_line(p[0], p[1], bx, by))
+
+
+def test_pairwise_payoff_equals_the_outer_payoff():
+    """`Payoff.pairwise_scaled` (the k = 1 path) gives `Payoff.outer`'s J, a ball on the goal's
+    centre (a point segment) included."""
+    rng = np.random.default_rng(9)
+    pay = payoff.Payoff()
+    for _ in range(20):
+        p = rng.uniform([-1, -1], [11, 6], (11, 2))
+        e = np.c_[rng.uniform(0, 10, 11), rng.uniform(0, 5, 11), rng.uniform(-4, 4, 11)]
+        e[3] = (10.0 - DRIBBLER_M, 2.5, 0.0)
+        t = e_targets(e)
+        origin = p[0]
+        inv = 1.0 / pay.scale_m
+        fast = pay.pairwise_scaled((p - origin) * inv, (t.intercept_xy - origin) * inv,
+                                   (t.ball_xy - origin) * inv,
+                                   (np.asarray(scenario.GOAL_CENTRE_XY_M) - origin) * inv)
+        assert fast.shape == (11, 11)
+        assert np.abs(fast - pay.outer(p, t)).max() < 1e-12
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_k1_values_equal_a_loop_over_both_players_actions(dtype):
+    rng = np.random.default_rng(13)
+    ours, theirs = scenario.PURSUER_ACTIONS_RAD_S, scenario.EVADER_VIRTUAL_ACTIONS_RAD_S
+    partition = situations.PaperPartition()
+    planner = decision.Planner(1, dtype=dtype, evader_front_face_m=FRONT_M,
+                               evader_dribbler_offset_m=DRIBBLER_M)
+    for _ in range(10):
+        p0 = (rng.uniform(1, 9), rng.uniform(0.5, 4.5), rng.uniform(-3, 3))
+        e0 = (rng.uniform(1, 9), rng.uniform(0.5, 4.5), rng.uniform(-3, 3))
+        probs = rng.dirichlet(np.full(11, 0.7), size=108)
+        m0 = situations.situation_of(partition, p0, e0)
+        expected = [sum(probs[m0, j] * single(step(p0, wi), step(e0, wj))
+                        for j, wj in enumerate(theirs)) for wi in ours]
+        values = planner.sequence_values(p0, e0, probs)
+        assert np.abs(values - expected).max() < (1e-12 if dtype == np.float64 else 1e-6)
+        assert planner.plan(p0, e0, probs).action == int(np.argmax(expected))
+
+
 def brute_force_k2(p0, e0, probs, partition):
     """V(i1, i2) by a plain loop over every P and E sequence (SCENARIO.md's definition)."""
-    def step(s, w):
-        return prediction.unicycle(s[0], s[1], s[2], 1.5, w, 1.0)
-
-    def single(p, e):
-        d1 = features.d1_intercept(p[0], p[1], e[0], e[1], e[2], FRONT_M)
-        bx, by = e[0] + DRIBBLER_M * math.cos(e[2]), e[1] + DRIBBLER_M * math.sin(e[2])
-        return features.single_payoff(d1, features.d2_shooting_line(p[0], p[1], bx, by))
-
     ours, theirs = scenario.PURSUER_ACTIONS_RAD_S, scenario.EVADER_VIRTUAL_ACTIONS_RAD_S
     m0 = situations.situation_of(partition, p0, e0)
     values = np.zeros((11, 11))

@@ -54,7 +54,9 @@ class Planner:
     """P's predictor, payoff and decision tree for a horizon of k steps of step_s seconds.
 
     The trees of P's and E's sequences are worked out once at the origin and moved to the
-    players' poses each cycle. dtype float32 (the default) is for speed; float64 for checks.
+    players' poses each cycle. dtype float32 (the default) is for speed at k >= 2; float64 for
+    checks. One step of the expected payoff (k = 1, 11 x 11 payoffs) is worked out in float64
+    whatever the dtype (`Payoff.pairwise_scaled`): there the precision costs nothing.
     """
 
     def __init__(self, horizon=1, *, search="exhaustive", beam_width=8, step_s=1.0,
@@ -109,6 +111,7 @@ class Planner:
             self._p_rows.append(rows)
         self._e_targets = [self._local_targets(s) for s in self._e_tree.local]
         self._first_actions = np.arange(self.pursuer_actions_rad_s.size)
+        self._p_xy64 = self._p_tree.local[0][:, :2] * inv     # depth 1, float64: `_search`
         self._goal_xy = np.asarray(scenario.GOAL_CENTRE_XY_M, dtype=float)
 
     def __repr__(self):
@@ -231,6 +234,13 @@ class Planner:
         inv = 1.0 / self.payoff.scale_m
         goal = (self._goal_xy - np.asarray(pursuer_pose[:2], dtype=float)) * inv
         rotation = _rotation_t(pursuer_pose[2])
+        if k == 1 and aggregate == "expected":
+            # One step (the paper's k): P's n points against E's targets in a few broadcasts.
+            half = len(targets[0]) // 2
+            j = self.payoff.pairwise_scaled(self._p_xy64 @ rotation, targets[0][:half],
+                                            targets[0][half:], goal)
+            w = weights[0] if weights is not None else np.full(half, 1.0 / half)
+            return j @ w, self._first_actions
         prefixes = cumulative = None                    # before depth 0: the empty prefix
         if aggregate == "minimax":
             paths = np.zeros((1, 1), dtype=self.dtype)  # E's path sums per prefix

@@ -147,6 +147,28 @@ class Payoff:
         np.exp(parts, out=parts)
         return parts
 
+    def pairwise_scaled(self, p, intercept, ball, goal):
+        """(A, N) single payoffs J, float64, for P's points p (A, 2) against the intercepting
+        points and ball points (N, 2) and the goal's centre (2,), all relative to one origin
+        and divided by k: `outer_parts`' payoff in whole-array broadcasts, which for one
+        step of the tree (A = N = 11) costs half as many numpy calls."""
+        px, py = p[:, 0:1], p[:, 1:2]
+        d1 = np.hypot(px - intercept[:, 0], py - intercept[:, 1])
+        u = goal - ball
+        length = np.hypot(u[:, 0], u[:, 1])
+        if not length.all():        # a ball on the goal's centre: the segment is a point
+            zero = length == 0.0
+            u[zero] = (1.0, 0.0)
+            u /= np.where(zero, 1.0, length)[:, None]
+        else:
+            u /= length[:, None]
+        qx, qy = px - ball[:, 0], py - ball[:, 1]                   # (A, N): P from the ball
+        along = qx * u[:, 0] + qy * u[:, 1]
+        across = qx * u[:, 1] - qy * u[:, 0]
+        beyond = np.maximum(np.maximum(-along, along - length), 0.0)
+        w1, w2 = self.weights
+        return w1 * np.exp(-d1) + w2 * np.exp(-np.hypot(beyond, across))
+
     def outer(self, p_xy, targets, dtype=np.float64):
         """(A, N) single payoffs J for every P point (A, 2) against every target of `targets`."""
         origin = (float(p_xy[0, 0]), float(p_xy[0, 1])) if len(p_xy) else (0.0, 0.0)

@@ -70,6 +70,11 @@ class PreferenceTable:
         return self._rows_probabilities(self.counts[self._check_situation(situation)])
 
     def _rows_probabilities(self, counts):
+        if counts.ndim == 1:        # one row, every decision: the same numbers, fewer calls
+            total = float(counts.sum())
+            if total > 0.0:
+                return counts / total
+            return np.full_like(counts, 1.0 / self.shape[1])
         total = counts.sum(axis=-1, keepdims=True)
         uniform = np.full_like(counts, 1.0 / self.shape[1])
         positive = total > 0.0      # counts >= 0: an empty row divides by 1, warning-free
