@@ -250,3 +250,33 @@ def test_a_preference_table_plans_as_its_probabilities_do(horizon):
         assert planner.plan(p, e, table) == expected
         m = situations.situation_of(partition, p, e)
         assert planner.plan(p, e, table, situation=m) == expected
+
+
+@pytest.mark.parametrize("horizon, search, dtype", [(1, "exhaustive", np.float64),
+                                                    (1, "exhaustive", np.float32),
+                                                    (2, "exhaustive", np.float32),
+                                                    (3, "beam", np.float32)])
+def test_mirror_actions_of_a_symmetric_state_tie_and_the_first_is_chosen(horizon, search, dtype):
+    """P facing E on the pitch's axis, E heading for the goal, E's preference uniform: mirror
+    actions are worth the same, and the decision takes the first (the lower index), whatever
+    the arithmetic's last bits."""
+    planner = decision.Planner(horizon, search=search, dtype=dtype)
+    p_pose, e_pose = (7.5, 2.5, math.pi), (5.0, 2.5, 0.0)
+    probs = np.full((108, 11), 1.0 / 11)
+    plan = planner.plan(p_pose, e_pose, probs)
+    mirror = 10 - plan.action
+    assert plan.action < mirror                   # a turn, not straight on
+    if search == "exhaustive":
+        values = planner.sequence_values(p_pose, e_pose, probs).reshape(11, -1).max(axis=1)
+        assert values[mirror] == pytest.approx(values[plan.action], rel=decision.TIE_TOLERANCE)
+        assert values.max() == pytest.approx(plan.value, rel=decision.TIE_TOLERANCE)
+    # Mirrored in the axis, the state is the same state: the same choice.
+    assert planner.plan((7.5, 2.5, -math.pi), (5.0, 2.5, -0.0), probs).action == plan.action
+
+
+def test_values_within_the_tolerance_are_tied_and_others_are_not():
+    planner = decision.Planner(1)
+    values = np.array([0.5, 0.9, 0.9 + 0.5e-6, 0.9 + 2e-6])
+    sequences = np.arange(4)
+    assert planner._best(values[:3], sequences[:3]).action == 1
+    assert planner._best(values, sequences).action == 3

@@ -13,6 +13,13 @@ The search goes depth by depth, keeping P's sequences as prefixes: exhaustive ke
 `search="beam"` keeps, for each first action, the `beam_width` prefixes with the best value so
 far at each depth (the decision is a first action, so each keeps its own best continuations),
 so that k = 4 fits a cycle. E's tree is always complete.
+
+Ties: sequences whose values agree to within TIE_TOLERANCE of the best (relative, well above
+float32's round-off on values near 1) count as equal, and the first of them (the lowest action
+indices, P's turn rates running from right to left) is chosen. A symmetric state (exact vision,
+E heading along the pitch's axis at P) gives mirror actions the same value in exact arithmetic;
+without the rule, round-off in the last bit picked the side, and with it every later game of a
+learning chain.
 """
 
 import math
@@ -27,6 +34,7 @@ from pursuit_mj.pursuers import prediction, situations
 HORIZONS = (1, 2, 3, 4)
 SEARCHES = ("exhaustive", "beam")
 AGGREGATES = ("expected", "minimax")
+TIE_TOLERANCE = 1e-6
 # Payoffs per block (about 0.25 MB of float32 per array): a block's arrays stay in cache.
 _BLOCK_ELEMENTS = 60_000
 
@@ -322,6 +330,10 @@ class Planner:
     def _best(self, values, sequences):
         n, k = self.pursuer_actions_rad_s.size, self.horizon
         best = int(np.argmax(values))
+        top = float(values[best])
+        tied = np.flatnonzero(values >= top - TIE_TOLERANCE * max(abs(top), 1.0))
+        if tied.size > 1:           # equal values: the first sequence (see the module's text)
+            best = int(tied[np.argmin(sequences[tied])])
         code, digits = int(sequences[best]), []
         for _ in range(k):
             code, digit = divmod(code, n)
