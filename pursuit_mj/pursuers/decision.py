@@ -331,8 +331,9 @@ class Planner:
         n, k = self.pursuer_actions_rad_s.size, self.horizon
         best = int(np.argmax(values))
         top = float(values[best])
-        tied = np.flatnonzero(values >= top - TIE_TOLERANCE * max(abs(top), 1.0))
-        if tied.size > 1:           # equal values: the first sequence (see the module's text)
+        tied = values >= top - TIE_TOLERANCE * max(abs(top), 1.0)
+        if np.count_nonzero(tied) > 1:  # equal values: the first sequence (the module's text)
+            tied = np.flatnonzero(tied)
             best = int(tied[np.argmin(sequences[tied])])
         code, digits = int(sequences[best]), []
         for _ in range(k):
