@@ -27,3 +27,19 @@ def test_ray_and_local_give_the_same_rows(tmp_path, monkeypatch):
     assert _rows(on_ray) == _rows(local)
     with store.Store(on_ray / store.FILENAME) as database:
         assert [(r["backend"], r["workers"]) for r in database.runs()] == [("ray", 2)]
+
+
+def test_a_ray_worker_with_other_code_plays_nothing(tmp_path, monkeypatch):
+    """Ray raises a task's own error class: a worker whose code digest is not the study's
+    stops the run with the one-line OtherCodeError, and nothing is stored."""
+    from pursuit_mj.study import backends, provenance
+
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    monkeypatch.setattr(provenance, "code_digest", lambda: "feedfacefeedface")
+    with pytest.raises(backends.OtherCodeError) as raised:
+        command.run_study(config.load(SMALL), tmp_path, workers=2, backend="ray",
+                          progress=False)
+    assert "feedfacefeedface" in str(raised.value) and "\n" not in str(raised.value)
+    assert not ray.is_initialized()
+    with store.Store(tmp_path / store.FILENAME) as database:
+        assert database.count() == 0

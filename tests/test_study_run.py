@@ -239,7 +239,7 @@ def _delete_last_chain(path):
     connection.close()
 
 
-def test_a_study_is_not_resumed_by_other_code_unless_forced(small, tmp_path, monkeypatch):
+def test_a_study_is_not_resumed_by_other_code_unless_forced(small, tmp_path):
     """The database records the digest of the code that played its games. With games left to
     play, other code is refused (nothing touched) unless --force moves the games aside; with
     nothing to play the report is written from the stored games, with a note."""
@@ -249,7 +249,12 @@ def test_a_study_is_not_resumed_by_other_code_unless_forced(small, tmp_path, mon
     assert f"`{provenance.code_digest()}`" in (out / "report.md").read_text()
     copy = tmp_path / "copy"
     shutil.copytree(out, copy)
-    monkeypatch.setattr(provenance, "code_digest", lambda: "0123456789abcdef")
+    # The stored games as if played by other code (the workers check their own code, so the
+    # code itself cannot be faked here: the database's record is).
+    connection = sqlite3.connect(copy / store.FILENAME)
+    with connection:
+        connection.execute("UPDATE meta SET value = '0123456789abcdef' WHERE key = 'code_digest'")
+    connection.close()
     finished = command.run_study(study, copy, workers=1, progress=False)
     assert finished.played == 0 and any("0123456789abcdef" in n for n in finished.notes)
     _delete_last_chain(copy / store.FILENAME)
@@ -260,7 +265,7 @@ def test_a_study_is_not_resumed_by_other_code_unless_forced(small, tmp_path, mon
     forced = command.run_study(study, copy, workers=2, force=True, progress=False)
     assert forced.played == study.total_games and len(list(copy.glob("study.sqlite.replaced-*")))
     with store.Store(copy / store.FILENAME) as database:
-        assert database.code_digest() == "0123456789abcdef"
+        assert database.code_digest() == provenance.code_digest()
 
 
 def test_the_code_digest_reads_the_game_files_and_library_versions(monkeypatch, tmp_path):
@@ -281,3 +286,23 @@ def test_the_code_digest_reads_the_game_files_and_library_versions(monkeypatch, 
         digests.append(provenance.code_digest())
     provenance.code_digest.cache_clear()
     assert len(set(digests)) == 3
+
+
+def test_workers_with_other_code_play_nothing_and_the_run_stops(tmp_path, monkeypatch):
+    """Each worker checks its own code digest against the study's before it plays: here the
+    parent claims another digest (as a cluster node with other sources would differ), so no
+    worker plays, nothing is stored, and the error names both digests; a later run with the
+    right code plays the study whole."""
+    from pursuit_mj.study import backends, provenance
+
+    with pytest.raises(backends.OtherCodeError, match=r"runs code [0-9a-f]{16}.*feedfacefeedface"):
+        backends._play(None, None, code_digest="feedfacefeedface")
+    monkeypatch.setattr(provenance, "code_digest", lambda: "feedfacefeedface")
+    with pytest.raises(RuntimeError, match="feedfacefeedface.*same pursuit-mj sources"):
+        command.run_study(config.load(SMALL), tmp_path, workers=2, progress=False)
+    with store.Store(tmp_path / store.FILENAME) as database:
+        assert database.count() == 0
+    monkeypatch.undo()
+    result = command.run_study(config.load(SMALL), tmp_path, workers=2, force=True,
+                               progress=False)
+    assert result.played == result.stored == config.load(SMALL).total_games

@@ -8,6 +8,12 @@ Each unit is played whole by one worker (`games.play_unit`), which sends its row
 results do not depend on the backend, the number of workers or the order of play. A worker
 process that dies (a crash in native code, the out-of-memory killer) fails only the chain it
 was playing: that chain's games are stored as failed with the reason and the rest go on.
+
+`run(units, code_digest=...)` has each worker check, before it plays, that its own code
+(`provenance.code_digest()`, worked out where it runs: on a cluster, each node's installed
+copy) is the code the study's games were played by. A worker with other code plays nothing and
+the run stops with OtherCodeError: the chains finished by then are kept, the rest are left to
+a resumed run, and no game of other code is ever stored beside the study's.
 """
 
 import concurrent.futures
@@ -22,7 +28,21 @@ _DIED = ("the worker process died while playing this chain (a crash in native co
          "signal); replayed alone, it died again")
 
 
-def _play(unit, games):
+class OtherCodeError(RuntimeError):
+    """A worker runs other code than the study's (another digest); nothing it would play is
+    stored."""
+
+
+def _play(unit, games, code_digest=None):
+    if code_digest is not None:
+        from pursuit_mj.study import provenance
+
+        own = provenance.code_digest()
+        if own != code_digest:
+            raise OtherCodeError(
+                f"a worker (pid {os.getpid()}) runs code {own}, the study's games are played by "
+                f"code {code_digest}: install the same pursuit-mj sources, models and library "
+                "versions on every node, then run the study again to play what is missing")
     return games_mod.play_unit(unit, games)
 
 
@@ -82,9 +102,10 @@ class LocalBackend:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
 
-    def run(self, units):
+    def run(self, units, code_digest=None):
         """Yields (unit, rows, timings) for each unit, as they finish. A pool started before
-        (`start`) stays up for the next run until `close`; one started here closes at the end."""
+        (`start`) stays up for the next run until `close`; one started here closes at the end.
+        code_digest: the code the units must be played by (see the module's text)."""
         owned = self._pool is None
         pending = list(reversed(units))
         try:
@@ -95,14 +116,15 @@ class LocalBackend:
                     while pending or in_flight:
                         while pending and len(in_flight) < 2 * self.workers:
                             unit = pending.pop()
-                            in_flight[self._pool.submit(_play, unit, self.games)] = unit
+                            in_flight[self._pool.submit(_play, unit, self.games,
+                                                        code_digest)] = unit
                         done, _ = concurrent.futures.wait(
                             in_flight, return_when=concurrent.futures.FIRST_COMPLETED)
                         for future in done:
                             unit = in_flight[future]
                             try:
                                 rows, timings = future.result()
-                            except BrokenProcessPool:
+                            except (BrokenProcessPool, OtherCodeError):
                                 raise
                             except Exception as error:  # noqa: BLE001 - e.g. unpicklable
                                 rows, timings = _failed(unit, f"{type(error).__name__}: {error}")
@@ -113,17 +135,17 @@ class LocalBackend:
                     self._pool.shutdown(wait=True, cancel_futures=True)
                     self._pool = None
                     for unit in suspects:
-                        yield (unit, *self._alone(unit))
+                        yield (unit, *self._alone(unit, code_digest))
         finally:
             if owned:
                 self.close()
 
-    def _alone(self, unit):
+    def _alone(self, unit, code_digest=None):
         """Plays one unit in a pool of its own; gives its rows, or failed rows if it kills
         its worker again."""
         pool = self._new_pool(1)
         try:
-            return pool.submit(_play, unit, self.games).result()
+            return pool.submit(_play, unit, self.games, code_digest).result()
         except BrokenProcessPool:
             return _failed(unit, _DIED)
         finally:
@@ -166,21 +188,27 @@ class RayBackend:
             ray.shutdown()
             self._started = False
 
-    def run(self, units):
-        """Yields (unit, rows, timings) for each unit, as they finish."""
+    def run(self, units, code_digest=None):
+        """Yields (unit, rows, timings) for each unit, as they finish; code_digest: as
+        LocalBackend.run's (each Ray worker checks its own node's code)."""
         import ray
 
         self.start()
         try:
             task = ray.remote(num_cpus=1, max_retries=0)(_play)
             games = ray.put(self.games)
-            refs = {task.remote(unit, games): unit for unit in units}
+            refs = {task.remote(unit, games, code_digest): unit for unit in units}
             while refs:
                 done, _ = ray.wait(list(refs), num_returns=1)
                 for ref in done:
                     unit = refs.pop(ref)
                     try:
                         rows, timings = ray.get(ref)
+                    except OtherCodeError as error:     # Ray raises the task's own class
+                        for other in refs:
+                            ray.cancel(other)
+                        cause = getattr(error, "cause", None) or error      # without Ray's trace
+                        raise OtherCodeError(str(cause).splitlines()[0]) from None
                     except ray.exceptions.RayError as error:
                         first = str(error).splitlines()[0] if str(error) else ""
                         rows, timings = _failed(

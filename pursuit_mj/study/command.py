@@ -106,7 +106,7 @@ def _run_locked(study, out, workers, backend, force, address, progress, games, s
             run_id = database.start_run(backend, workers)
             bar = _progress(study.total_games, database.count(), progress)
             try:
-                for _, rows, timings in runner.run(units):
+                for _, rows, timings in runner.run(units, code_digest=code):
                     added = database.write_unit(rows, timings, run_id)
                     played += added
                     bar.update(added)
