@@ -53,11 +53,42 @@ class Physics(dm_mujoco.Physics):
         self._pursuer_ball_sensor = int(model.sensor_adr[model.sensor("pursuer_ball_contact").id])
         self._robots_sensor = int(model.sensor_adr[model.sensor("pursuer_evader_contact").id])
         self._ball_touch_sensor = int(model.sensor_adr[model.sensor("ball_contact").id])
+        # Each robot's colliding geoms and their contact masks as the model defines them
+        # (`set_robots_collide`).
+        root = model.body_rootid[model.geom_bodyid]
+        colliding = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
+        self._robot_geoms = {name: np.flatnonzero(colliding & (root == self._robots[name].body))
+                             for name in scene.ROBOT_NAMES}
+        self._robot_masks = {name: (model.geom_contype[g].copy(), model.geom_conaffinity[g].copy())
+                             for name, g in self._robot_geoms.items()}
 
     def set_ball_deceleration(self, deceleration_mps2):
         """Sets the free ball's rolling deceleration in m/s^2 (the paper's 2 by default)."""
         self.ball_deceleration_mps2 = float(deceleration_mps2)
         self._resistance = ball.RollingResistance(self.model.ptr, self.ball_deceleration_mps2)
+
+    def set_robots_collide(self, collide=True):
+        """Whether P's and E's bodies collide: True, the game (the model's own contact masks);
+        False, a what-if in which they pass through each other, so that E's body does what E
+        commands however close P comes. Either way each robot collides with the floor and the
+        ball: passing through, P's colliding geoms carry contype 2 and E's 4, both with
+        conaffinity 1, which every other colliding geom's contype and conaffinity must contain
+        (MuJoCo's default, 1, as in this scene); ValueError names a geom that does not."""
+        model = self.model.ptr
+        robots = np.concatenate(list(self._robot_geoms.values()))
+        if not collide:
+            others = np.setdiff1d(np.flatnonzero(
+                (model.geom_contype != 0) | (model.geom_conaffinity != 0)), robots)
+            bad = others[((model.geom_contype[others] & 1) == 0)
+                         | ((model.geom_conaffinity[others] & 1) == 0)]
+            if bad.size:
+                raise ValueError(f"geom {model.geom(int(bad[0])).name!r} does not collide on "
+                                 "contact bit 1: the robots could not pass through each other "
+                                 "and still touch it")
+        for name, bit in zip(scene.ROBOT_NAMES, (2, 4)):
+            geoms, (contype, conaffinity) = self._robot_geoms[name], self._robot_masks[name]
+            model.geom_contype[geoms] = contype if collide else bit
+            model.geom_conaffinity[geoms] = conaffinity if collide else 1
 
     # Stepping -------------------------------------------------------------------------------
 

@@ -159,3 +159,20 @@ def test_identification_counts_by_hand():
         5, int(np.sum(np.array(body) == np.array(truth))))
     with pytest.raises(ValueError, match="guess"):
         game.identification(trajectory, after_s=None, guess="oracle")
+
+
+def test_the_no_body_contact_example_plays_both_ways():
+    """examples/no_body_contact.py on one game per angle: with the bodies passing through
+    each other E's true turn rate rounds to its command in every counted cycle; colliding,
+    in far fewer."""
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parent.parent / "examples" / "no_body_contact.py"
+    spec = importlib.util.spec_from_file_location("no_body_contact", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    cycles, _, _, _, body, _, games = example.play(1, collide=False, exact_vision=False)
+    assert games == 10 and cycles > 0 and body == cycles
+    cycles, _, _, _, body, _, _ = example.play(1, collide=True, exact_vision=False)
+    assert body < 0.5 * cycles

@@ -102,3 +102,34 @@ class TestBadInput:
     def test_unknown_robot(self, physics):
         with pytest.raises(ValueError, match="robot must be one of"):
             physics.pose("goalkeeper")
+
+
+def test_the_robots_pass_through_each_other_only_when_told():
+    """P drives at a parked E: with the model's masks it pushes E (they touch, E moves); with
+    set_robots_collide(False) it passes through E, E stays put and P stays on the floor, and
+    P still touches the ball; True puts the model's masks back."""
+    physics = Physics.load()
+    model = physics.model.ptr
+    own = (model.geom_contype.copy(), model.geom_conaffinity.copy())
+
+    def drive_through(collide):
+        physics.reset()
+        physics.set_robots_collide(collide)
+        physics.set_pose("pursuer", 3.0, 2.5, 0.0)
+        physics.set_pose("evader", 4.5, 2.5, 0.0)
+        physics.set_ball(6.5, 2.5)
+        physics.set_wheel_speeds("pursuer", physics.wheel_speeds(1.5, 0.0, robot="pursuer"))
+        touched = ball = False
+        for _ in range(600):        # 3 s at 1.5 m/s: past E and on to the ball
+            physics.step()
+            touched |= bool(physics.robots_touching())
+            ball |= bool(physics.touching_ball("pursuer"))
+        return touched, ball, physics.pose("evader"), physics.tilt("pursuer")
+
+    touched, _, evader, _ = drive_through(True)
+    assert touched and evader[0] > 4.6                  # pushed
+    touched, ball, evader, tilt = drive_through(False)
+    assert not touched and ball
+    assert evader[0] == pytest.approx(4.5, abs=0.01) and tilt < math.radians(5.0)
+    physics.set_robots_collide(True)
+    assert (model.geom_contype == own[0]).all() and (model.geom_conaffinity == own[1]).all()
