@@ -61,6 +61,8 @@ class Physics(dm_mujoco.Physics):
                              for name in scene.ROBOT_NAMES}
         self._robot_masks = {name: (model.geom_contype[g].copy(), model.geom_conaffinity[g].copy())
                              for name, g in self._robot_geoms.items()}
+        self._scene_geoms = np.flatnonzero(
+            colliding & ~np.isin(root, [self._robots[name].body for name in scene.ROBOT_NAMES]))
 
     def set_ball_deceleration(self, deceleration_mps2):
         """Sets the free ball's rolling deceleration in m/s^2 (the paper's 2 by default)."""
@@ -75,10 +77,8 @@ class Physics(dm_mujoco.Physics):
         conaffinity 1, which every other colliding geom's contype and conaffinity must contain
         (MuJoCo's default, 1, as in this scene); ValueError names a geom that does not."""
         model = self.model.ptr
-        robots = np.concatenate(list(self._robot_geoms.values()))
         if not collide:
-            others = np.setdiff1d(np.flatnonzero(
-                (model.geom_contype != 0) | (model.geom_conaffinity != 0)), robots)
+            others = self._scene_geoms
             bad = others[((model.geom_contype[others] & 1) == 0)
                          | ((model.geom_conaffinity[others] & 1) == 0)]
             if bad.size:

@@ -119,7 +119,6 @@ class Planner:
             self._p_rows.append(rows)
         self._e_targets = [self._local_targets(s) for s in self._e_tree.local]
         self._first_actions = np.arange(self.pursuer_actions_rad_s.size)
-        self._p_xy64 = self._p_tree.local[0][:, :2] * inv     # depth 1, float64: `_search`
         self._goal_xy = np.asarray(scenario.GOAL_CENTRE_XY_M, dtype=float)
 
     def __repr__(self):
@@ -245,7 +244,7 @@ class Planner:
         if k == 1 and aggregate == "expected":
             # One step (the paper's k): P's n points against E's targets in a few broadcasts.
             half = len(targets[0]) // 2
-            j = self.payoff.pairwise_scaled(self._p_xy64 @ rotation, targets[0][:half],
+            j = self.payoff.pairwise_scaled(self._p_xy[0] @ rotation, targets[0][:half],
                                             targets[0][half:], goal)
             w = weights[0] if weights is not None else np.full(half, 1.0 / half)
             return j @ w, self._first_actions

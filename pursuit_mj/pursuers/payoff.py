@@ -95,17 +95,9 @@ class Payoff:
     def prepare_scaled(intercept, ball, goal, dtype=np.float64):
         """`prepare` from points already relative to the origin and divided by k: intercept and
         ball (N, 2), goal (2,)."""
-        u = goal - ball
-        ux, uy = u[:, 0], u[:, 1]               # views: normalised in place below
-        length = np.hypot(ux, uy)
+        u, length = _shooting_lines(ball, goal)
+        ux, uy = u[:, 0], u[:, 1]
         half = 0.5 * length
-        if not length.all():
-            # A ball on the goal's centre: the segment is a point; any unit direction with
-            # h = 0 then gives the distance to that point.
-            zero = length == 0.0
-            u[zero] = (1.0, 0.0)
-            length = np.where(zero, 1.0, length)
-        u /= length[:, None]
         ix, iy = intercept[:, 0], intercept[:, 1]
         bx, by = ball[:, 0], ball[:, 1]
         m = np.zeros((3, 4, len(ball)), dtype=dtype)
@@ -154,14 +146,7 @@ class Payoff:
         step of the tree (A = N = 11) costs half as many numpy calls."""
         px, py = p[:, 0:1], p[:, 1:2]
         d1 = np.hypot(px - intercept[:, 0], py - intercept[:, 1])
-        u = goal - ball
-        length = np.hypot(u[:, 0], u[:, 1])
-        if not length.all():        # a ball on the goal's centre: the segment is a point
-            zero = length == 0.0
-            u[zero] = (1.0, 0.0)
-            u /= np.where(zero, 1.0, length)[:, None]
-        else:
-            u /= length[:, None]
+        u, length = _shooting_lines(ball, goal)
         qx, qy = px - ball[:, 0], py - ball[:, 1]                   # (A, N): P from the ball
         along = qx * u[:, 0] + qy * u[:, 1]
         across = qx * u[:, 1] - qy * u[:, 0]
@@ -176,6 +161,22 @@ class Payoff:
                                  self.prepare(targets, origin, dtype))
         w1, w2 = self.weights
         return w1 * parts[0] + w2 * parts[1]
+
+
+def _shooting_lines(ball, goal):
+    """(u, length): the unit direction (N, 2) and the length (N,) of each shooting line, from
+    the ball points (N, 2) to the goal's centre (2,). A ball on the goal's centre makes the
+    segment a point: length 0 and u = (1, 0), where any unit direction gives the distance to
+    that point."""
+    u = goal - ball
+    length = np.hypot(u[:, 0], u[:, 1])
+    if length.all():
+        u /= length[:, None]
+    else:
+        zero = length == 0.0
+        u[zero] = (1.0, 0.0)
+        u /= np.where(zero, 1.0, length)[:, None]
+    return u, length
 
 
 def _finite_number(value):
