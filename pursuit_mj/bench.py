@@ -4,7 +4,8 @@ after a warm-up, on one core unless it says otherwise, measured in one run.
 Keys of the JSON object (`--json`): physics_rtf, env_step_ratio, closed_loop_rtf,
 closed_loop_fraction, decision_ms {"1".."4"}, filter_update_ms, render_fps, table1_s,
 study_scaling, cruising_physics_rtf, env_step_ratio_total, closed_loop_fraction_total,
-cycle_breakdown_us {part: us per control cycle}, and notes (why a figure is null). The two
+cycle_breakdown_us {part: us per control cycle}, filter_update_between_us {"alone",
+"after_mj_step", "after_env_step"}, and notes (why a figure is null). The two
 ratios are medians, over cycles (env_step_ratio) and over games (closed_loop_fraction); their
 _total twins are the ratios of the totals.
 
@@ -16,6 +17,7 @@ shrinks every measurement to a smoke test (CI), whose figures are not the benchm
 
 import collections
 import json
+import math
 import os
 import statistics
 import time
@@ -178,40 +180,56 @@ def cycle_breakdown_us(quick=False):
     return parts
 
 
-class _PhysicsClock:
-    """Wraps a pursuer: before each decision it copies the game's state and times the bare
-    physics steps of one control cycle from the copy (with the controls of the cycle before),
-    so that the physics limit is measured interleaved with the closed loop, in the same games
-    and under the same load. Its own time is kept apart, to be taken off the loop's."""
+class _PhysicsReplay:
+    """Wraps a pursuer: before each decision it records the game's integration state
+    (`mj_getState`, a few hundred numbers), and `bare_s()` then times, from each recorded state
+    on a scratch MjData, the bare physics steps of one control cycle (with the controls of the
+    cycle before): the same steps, bit for bit, as from a copy of the whole MjData. The limit
+    is so measured on the game's own states, right after the game, while the game itself runs
+    undisturbed: copying the whole MjData every cycle, as this benchmark did until 2026-12-15,
+    pushed the loop's own code and data out of the caches and made the loop 6 % slower (median
+    over games played both ways in pairs; quartiles 5 and 10 %). Its own time is kept apart,
+    to be taken off the loop's."""
+
+    _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
     def __init__(self, pursuer, env):
         self.pursuer = pursuer
         self.model, self.data = env.physics.model.ptr, env.physics.data.ptr
-        self.scratch = mujoco.MjData(self.model)
         self.substeps = int(round(env.control_timestep() / self.model.opt.timestep))
-        self.bare_s = self.own_s = 0.0
+        cycles = int(math.ceil(env.task.time_limit_s / env.control_timestep())) + 2
+        self.states = np.empty((cycles, mujoco.mj_stateSize(self.model, self._STATE)))
+        self.recorded = 0
+        self.own_s = 0.0
 
     def reset(self):
         self.pursuer.reset()
 
     def __call__(self, timestep):
         started = time.perf_counter()
-        mujoco.mj_copyData(self.scratch, self.model, self.data)
-        stepped = time.perf_counter()
-        mujoco.mj_step(self.model, self.scratch, self.substeps)
-        done = time.perf_counter()
-        self.bare_s += done - stepped
-        self.own_s += done - started
+        mujoco.mj_getState(self.model, self.data, self.states[self.recorded], self._STATE)
+        self.recorded += 1
+        self.own_s += time.perf_counter() - started
         return self.pursuer(timestep)
 
     def __getattr__(self, name):  # last_decision, observer: what run_game reads
         return getattr(self.pursuer, name)
 
+    def bare_s(self):
+        """Seconds of bare mj_step over the recorded cycles, stepped from each cycle's state."""
+        scratch, total = mujoco.MjData(self.model), 0.0
+        for state in self.states[:self.recorded]:
+            mujoco.mj_setState(self.model, scratch, state, self._STATE)
+            started = time.perf_counter()
+            mujoco.mj_step(self.model, scratch, self.substeps)
+            total += time.perf_counter() - started
+        return total
+
 
 def closed_loop(quick=False):
     """Whole games (the task, the rule-based evader, the default noise, a CTRV UKF and
-    self_adaptive with k = 1, over the Table 1 start angles) and, interleaved cycle by cycle,
-    the bare physics steps of the same games (`_PhysicsClock`). Returns (closed-loop rtf,
+    self_adaptive with k = 1, over the Table 1 start angles) and, right after each game, the
+    bare physics steps of the same game's cycles (`_PhysicsReplay`). Returns (closed-loop rtf,
     physics rtf, fraction): simulated seconds per wall second of the whole loop and of mj_step
     alone over all games, and the median over games of each game's bare physics time over its
     loop time (the figure: a burst of load on this shared machine moves one game's ratio, not
@@ -224,14 +242,15 @@ def closed_loop(quick=False):
     fractions = []
     for round_ in range(rounds):
         for env in envs:
-            clock = _PhysicsClock(pursuer, env)
+            replay = _PhysicsReplay(pursuer, env)
             env.task.seed(round_)
             started = time.perf_counter()
-            result = game.run_game(env, clock)
-            game_wall = time.perf_counter() - started - clock.own_s
-            fractions.append(clock.bare_s / game_wall)
+            result = game.run_game(env, replay)
+            game_wall = time.perf_counter() - started - replay.own_s
+            game_bare = replay.bare_s()
+            fractions.append(game_bare / game_wall)
             wall += game_wall
-            bare += clock.bare_s
+            bare += game_bare
             simulated += result.duration
     return simulated / wall, simulated / bare, statistics.median(fractions)
 
@@ -279,6 +298,37 @@ def filter_update_ms(quick=False):
     return timing.ukf_update_ms(repeats=50 if quick else 2000, warmup=10 if quick else 200)
 
 
+def filter_update_between_us(quick=False):
+    """filter_update_ms's CTRV UKF predict+update in us, {"alone", "after_mj_step",
+    "after_env_step"}: alone, and with one control cycle's other work run (untimed) before
+    each update: the 20 bare mj_steps of a game's cycle, or a whole env.step of a game (the
+    physics, the task, the evader and the noise; P a pursuit law), taking turns in blocks
+    (`estimation.timing.ukf_update_us_between`). What the cycle's other code costs the
+    filter's own, by taking the caches: why the filter's share of the closed loop
+    (cycle_breakdown_us) is about twice its cost alone."""
+    from estimation import timing
+    from pursuit_mj import pursuers, suite
+
+    env = suite.load("intercept", "dribble", task_kwargs={"random": 0, "start_angle": 0.6})
+    model, data = env.physics.model.ptr, env.physics.data.ptr
+    substeps = int(round(env.control_timestep() / model.opt.timestep))
+    pursuer = pursuers.make("pure_pursuit")
+    timestep = env.reset()
+
+    def env_step():
+        nonlocal timestep
+        if timestep.last():
+            pursuer.reset()
+            timestep = env.reset()
+        else:
+            timestep = env.step(pursuer(timestep))
+
+    betweens = {"alone": None, "after_mj_step": lambda: mujoco.mj_step(model, data, substeps),
+                "after_env_step": env_step}
+    return timing.ukf_update_us_between(betweens, **(
+        dict(blocks=2, block=20, settle=5) if quick else dict(blocks=10, block=100, settle=10)))
+
+
 MEASUREMENTS = {
     "closed_loop": closed_loop,
     "cycle_breakdown_us": cycle_breakdown_us,
@@ -286,6 +336,7 @@ MEASUREMENTS = {
     "env_step": env_step_timings,
     "decision_ms": decision_ms,
     "filter_update_ms": filter_update_ms,
+    "filter_update_between_us": filter_update_between_us,
     "render_fps": render_fps,
     "table1_s": table1_s,
     "study_scaling": study_scaling,
@@ -358,7 +409,6 @@ def _lookup(results, dotted):
 
 def table(results):
     """The figures as a text table, each beside its target and whether it is met."""
-    lines = [f"{'figure':24} {'measured':>12} {'target':>10}  met"]
     flat = []
     for key, value in results.items():
         if key in ("notes", "cpu_count", "quick"):
@@ -367,6 +417,8 @@ def table(results):
             flat += [(f"{key}.{k}", v) for k, v in value.items()]
         else:
             flat.append((key, value))
+    width = max([len("figure")] + [len(key) for key, _ in flat])
+    lines = [f"{'figure':{width}} {'measured':>12} {'target':>10}  met"]
     targets = {key: (bound, op) for key, bound, op in TARGETS}
     for key, value in flat:
         bound, op = targets.get(key, (None, None))
@@ -374,7 +426,7 @@ def table(results):
         target = "" if bound is None else f"{op} {bound:g}"
         met = "" if bound is None or value is None else (
             "yes" if (value <= bound if op == "<=" else value >= bound) else "NO")
-        lines.append(f"{key:24} {shown:>12} {target:>10}  {met}")
+        lines.append(f"{key:{width}} {shown:>12} {target:>10}  {met}")
     for key, why in results.get("notes", {}).items():
         lines.append(f"note: {key}: {why}")
     return "\n".join(lines)

@@ -48,6 +48,7 @@ class Physics(dm_mujoco.Physics):
         # several times per control cycle, and the named wrapper's attribute access is slow.
         self._qpos = data.ptr.qpos
         self._qvel = data.ptr.qvel
+        self._ctrl = data.ptr.ctrl
         self._eq_active = data.ptr.eq_active
         self._sensordata = data.ptr.sensordata
         self._pursuer_ball_sensor = int(model.sensor_adr[model.sensor("pursuer_ball_contact").id])
@@ -208,10 +209,11 @@ class Physics(dm_mujoco.Physics):
         the actuators' ctrlrange is clipped to it, as MuJoCo clips controls; a command of the wrong
         shape, or with NaN or infinity, raises ValueError naming the value."""
         left, right = robot.wheel_pair(wheels, f"wheel command for {name!r}")
-        index = self._robot(name)
-        ctrl = self.data.ptr.ctrl
-        ctrl[index.actuators[0]] = min(max(left, index.ctrl_low[0]), index.ctrl_high[0])
-        ctrl[index.actuators[1]] = min(max(right, index.ctrl_low[1]), index.ctrl_high[1])
+        (left_id, right_id), (left_low, right_low), (left_high, right_high) = self._robot(
+            name).ctrl_bounds
+        ctrl = self._ctrl
+        ctrl[left_id] = min(max(left, left_low), left_high)
+        ctrl[right_id] = min(max(right, right_low), right_high)
 
     # Placing --------------------------------------------------------------------------------
 
@@ -290,7 +292,10 @@ class _RobotIndex:
         self.wheel_dofs = [int(model.jnt_dofadr[j]) for j in wheels]
         self.actuators = [model.actuator(f"{name}_{side}_wheel").id for side in ("left", "right")]
         ranges = model.actuator_ctrlrange[self.actuators]
-        self.ctrl_low, self.ctrl_high = ranges[:, 0].copy(), ranges[:, 1].copy()
+        # (actuator ids, lows, highs) of (left, right) as plain ints and floats:
+        # set_wheel_speeds runs twice a control cycle.
+        self.ctrl_bounds = (tuple(self.actuators), tuple(ranges[:, 0].tolist()),
+                            tuple(ranges[:, 1].tolist()))
         subtree = [b for b in range(model.nbody) if _root_below_world(model, b) == self.body]
         self.geoms = np.flatnonzero(np.isin(model.geom_bodyid, subtree))
 

@@ -10,7 +10,8 @@ from pursuit_mj.pursuers import timing
 
 KEYS = {"physics_rtf", "env_step_ratio", "closed_loop_rtf", "closed_loop_fraction",
         "decision_ms", "filter_update_ms", "render_fps", "table1_s", "study_scaling", "notes",
-        "cruising_physics_rtf", "env_step_ratio_total", "closed_loop_fraction_total"}
+        "cruising_physics_rtf", "env_step_ratio_total", "closed_loop_fraction_total",
+        "filter_update_between_us"}
 
 
 @pytest.fixture(scope="module")
@@ -22,9 +23,12 @@ def test_every_figure_is_measured_and_the_json_is_valid(quick_json):
     results = json.loads(quick_json)
     assert KEYS <= set(results)
     assert results["notes"] == {}, results["notes"]
-    for key in KEYS - {"notes", "decision_ms"}:
+    for key in KEYS - {"notes", "decision_ms", "filter_update_between_us"}:
         assert isinstance(results[key], float) and results[key] > 0, key
     assert set(results["decision_ms"]) == {"1", "2", "3", "4"}
+    between = results["filter_update_between_us"]
+    assert set(between) == {"alone", "after_mj_step", "after_env_step"}
+    assert all(isinstance(v, float) and v > 0 for v in between.values())
     parts = results["cycle_breakdown_us"]
     assert set(parts) == {"physics", "task", "E filter", "observer", "decision", "other", "total"}
     assert all(parts[p] > 0 for p in ("physics", "task", "E filter", "decision", "total"))
@@ -51,3 +55,38 @@ def test_the_command_prints_a_table_and_json(capsys):
 def test_the_pruned_k4_search_agrees_with_the_exhaustive_one():
     """The benchmark's figure is on 200 sampled states (README); CI checks 12."""
     assert timing.pruned_agreement(samples=12) >= 11 / 12
+
+
+def test_the_physics_limit_steps_each_cycle_of_the_game_bit_for_bit():
+    """The limit's replay (`_PhysicsReplay`) steps, from each recorded state, exactly what a
+    copy of the whole MjData at that cycle steps, and records every cycle of the game."""
+    import copy
+
+    import mujoco
+    import numpy as np
+
+    from pursuit_mj import game, pursuers, suite
+
+    class Copies:
+        def __init__(self, pursuer, data):
+            self.pursuer, self.data, self.copies = pursuer, data, []
+
+        def reset(self):
+            self.pursuer.reset()
+
+        def __call__(self, timestep):
+            self.copies.append(copy.copy(self.data))
+            return self.pursuer(timestep)
+
+    env = suite.load("intercept", "dribble", task_kwargs={"random": 3, "start_angle": 0.6})
+    copies = Copies(pursuers.make("pure_pursuit"), env.physics.data.ptr)
+    replay = bench._PhysicsReplay(copies, env)
+    result = game.run_game(env, replay)
+    assert replay.recorded == len(result.trajectory["time"]) == len(copies.copies) > 10
+    assert replay.bare_s() > 0.0
+    model, scratch = env.physics.model.ptr, mujoco.MjData(env.physics.model.ptr)
+    for state, whole in zip(replay.states[:replay.recorded], copies.copies):
+        mujoco.mj_setState(model, scratch, state, replay._STATE)
+        mujoco.mj_step(model, scratch, replay.substeps)
+        mujoco.mj_step(model, whole, replay.substeps)
+        assert np.array_equal(scratch.qpos, whole.qpos) and np.array_equal(scratch.qvel, whole.qvel)

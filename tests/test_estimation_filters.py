@@ -275,6 +275,17 @@ def test_the_benchmark_function_measures_the_ukf():
     assert 0.0 < ms < 50.0
 
 
+def test_the_filter_is_timed_with_other_work_between_updates_taking_turns():
+    from estimation.timing import ukf_update_us_between
+    calls = []
+    us = ukf_update_us_between({"alone": None, "busy": lambda: calls.append(1)},
+                               blocks=3, block=8, settle=2)
+    assert set(us) == {"alone", "busy"} and all(v > 0.0 for v in us.values())
+    assert len(calls) == 3 * 8          # before every update of its own blocks, never others'
+    with pytest.raises(ValueError, match="settle"):
+        ukf_update_us_between({"alone": None}, block=5, settle=5)
+
+
 @pytest.mark.parametrize("heading", [0.4, np.pi - 0.01])
 def test_the_closed_form_pose_update_is_filterpys_sigma_point_update(heading):
     """The pose measurement is linear, so the UKF's update in closed form (moments x[:3],
