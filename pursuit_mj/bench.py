@@ -182,14 +182,14 @@ def cycle_breakdown_us(quick=False):
 
 class _PhysicsReplay:
     """Wraps a pursuer: before each decision it records the game's integration state
-    (`mj_getState`, a few hundred numbers), and `bare_s()` then times, from each recorded state
-    on a scratch MjData, the bare physics steps of one control cycle (with the controls of the
-    cycle before): the same steps, bit for bit, as from a copy of the whole MjData. The limit
-    is so measured on the game's own states, right after the game, while the game itself runs
-    undisturbed: copying the whole MjData every cycle, as this benchmark did until 2026-12-15,
-    pushed the loop's own code and data out of the caches and made the loop 6 % slower (median
-    over games played both ways in pairs; quartiles 5 and 10 %). Its own time is kept apart,
-    to be taken off the loop's."""
+    (`mj_getState`, 157 numbers in this scene), and `bare_s()` then times, from each recorded
+    state on a scratch MjData, the bare physics steps of one control cycle (with the controls
+    of the cycle before): the same steps, bit for bit, as from a copy of the whole MjData. The
+    limit is so measured on the game's own states, right after the game, while the game itself
+    runs undisturbed: copying the whole MjData every cycle, as this benchmark did until
+    2026-12-15, pushed the loop's own code and data out of the caches and made the loop 6 %
+    slower (median over games played both ways in pairs; quartiles 5 and 10 %). Its own time
+    is kept apart, to be taken off the loop's."""
 
     _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
