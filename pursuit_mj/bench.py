@@ -41,6 +41,20 @@ def _median_time(function, repeats, warmup=1):
     return statistics.median(samples)
 
 
+def _substeps(env):
+    """Physics steps per control cycle of `env`."""
+    return int(round(env.control_timestep() / env.physics.model.opt.timestep))
+
+
+def _pursuit_game():
+    """(env, pursuer): the games the env.step figures replay, E from 0.6 rad against a
+    pursuit law."""
+    from pursuit_mj import pursuers, suite
+
+    env = suite.load("intercept", "dribble", task_kwargs={"random": 0, "start_angle": 0.6})
+    return env, pursuers.make("pure_pursuit")
+
+
 def _cruising_env():
     """An env in mid-game: E circles with the ball, P parked, no end for a long while."""
     from pursuit_mj import EvaderCommand, suite
@@ -77,12 +91,9 @@ def env_step_timings(quick=False):
     before env.step, and the same physics steps are timed bare from that copy, so both run
     equally warm. The median is the figure; the ratio of totals also carries the interrupts
     and cache misses of a shared machine."""
-    from pursuit_mj import pursuers, suite
-
-    env = suite.load("intercept", "dribble", task_kwargs={"random": 0, "start_angle": 0.6})
+    env, pursuer = _pursuit_game()
     model, data = env.physics.model.ptr, env.physics.data.ptr
-    substeps = int(round(env.control_timestep() / model.opt.timestep))
-    pursuer = pursuers.make("pure_pursuit")
+    substeps = _substeps(env)
     games = range(3 if quick else 40)
     actions = []
     for game in games:
@@ -196,7 +207,7 @@ class _PhysicsReplay:
     def __init__(self, pursuer, env):
         self.pursuer = pursuer
         self.model, self.data = env.physics.model.ptr, env.physics.data.ptr
-        self.substeps = int(round(env.control_timestep() / self.model.opt.timestep))
+        self.substeps = _substeps(env)
         cycles = int(math.ceil(env.task.time_limit_s / env.control_timestep())) + 2
         self.states = np.empty((cycles, mujoco.mj_stateSize(self.model, self._STATE)))
         self.recorded = 0
@@ -307,12 +318,10 @@ def filter_update_between_us(quick=False):
     filter's own, by taking the caches: why the filter's share of the closed loop
     (cycle_breakdown_us) is about twice its cost alone."""
     from estimation import timing
-    from pursuit_mj import pursuers, suite
 
-    env = suite.load("intercept", "dribble", task_kwargs={"random": 0, "start_angle": 0.6})
+    env, pursuer = _pursuit_game()
     model, data = env.physics.model.ptr, env.physics.data.ptr
-    substeps = int(round(env.control_timestep() / model.opt.timestep))
-    pursuer = pursuers.make("pure_pursuit")
+    substeps = _substeps(env)
     timestep = env.reset()
 
     def env_step():

@@ -56,14 +56,15 @@ class Physics(dm_mujoco.Physics):
         self._ball_touch_sensor = int(model.sensor_adr[model.sensor("ball_contact").id])
         # Each robot's colliding geoms and their contact masks as the model defines them
         # (`set_robots_collide`).
-        root = model.body_rootid[model.geom_bodyid]
         colliding = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
-        self._robot_geoms = {name: np.flatnonzero(colliding & (root == self._robots[name].body))
-                             for name in scene.ROBOT_NAMES}
+        self._robot_geoms = {name: index.geoms[colliding[index.geoms]]
+                             for name, index in self._robots.items()}
         self._robot_masks = {name: (model.geom_contype[g].copy(), model.geom_conaffinity[g].copy())
                              for name, g in self._robot_geoms.items()}
-        self._scene_geoms = np.flatnonzero(
-            colliding & ~np.isin(root, [self._robots[name].body for name in scene.ROBOT_NAMES]))
+        in_robot = np.zeros(model.ngeom, dtype=bool)
+        for index in self._robots.values():
+            in_robot[index.geoms] = True
+        self._scene_geoms = np.flatnonzero(colliding & ~in_robot)
 
     def set_ball_deceleration(self, deceleration_mps2):
         """Sets the free ball's rolling deceleration in m/s^2 (the paper's 2 by default)."""
@@ -290,17 +291,10 @@ class _RobotIndex:
         self.dof = int(model.jnt_dofadr[root.id])
         wheels = [model.joint(f"{name}_{side}_wheel").id for side in ("left", "right")]
         self.wheel_dofs = [int(model.jnt_dofadr[j]) for j in wheels]
-        self.actuators = [model.actuator(f"{name}_{side}_wheel").id for side in ("left", "right")]
-        ranges = model.actuator_ctrlrange[self.actuators]
+        actuators = tuple(model.actuator(f"{name}_{side}_wheel").id for side in ("left", "right"))
+        ranges = model.actuator_ctrlrange[list(actuators)]
         # (actuator ids, lows, highs) of (left, right) as plain ints and floats:
         # set_wheel_speeds runs twice a control cycle.
-        self.ctrl_bounds = (tuple(self.actuators), tuple(ranges[:, 0].tolist()),
-                            tuple(ranges[:, 1].tolist()))
-        subtree = [b for b in range(model.nbody) if _root_below_world(model, b) == self.body]
-        self.geoms = np.flatnonzero(np.isin(model.geom_bodyid, subtree))
-
-
-def _root_below_world(model, body):
-    while model.body_parentid[body] != 0:
-        body = model.body_parentid[body]
-    return body
+        self.ctrl_bounds = (actuators, tuple(ranges[:, 0].tolist()), tuple(ranges[:, 1].tolist()))
+        # The geoms of the robot's subtree: body_rootid is each body's ancestor below the world.
+        self.geoms = np.flatnonzero(model.body_rootid[model.geom_bodyid] == self.body)
