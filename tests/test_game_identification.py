@@ -85,3 +85,29 @@ def test_identification_on_a_real_game():
     assert correct >= 0.5 * cycles and correct >= command_correct
     print(f"identified {correct}/{cycles}, contact-free {free_correct}/{free_cycles}, "
           f"E's command {command_correct}/{cycles}")
+
+
+def test_the_identification_bound_example_ranks_vision_and_the_smoother():
+    """examples/identification_bound.py on one game per start angle: replayed on the games'
+    true poses, the IMM names more of E's actions with 2.5 mm vision than with the default
+    2 cm, on the same cycles; the whole-game smoother of the measured heading counts the same
+    cycles and names some but not all of them."""
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parent.parent / "examples" / "identification_bound.py"
+    spec = importlib.util.spec_from_file_location("identification_bound", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    trajectories = example.play_games(1, seed=1)
+    assert len(trajectories) == len(scenario.TABLE1_START_ANGLES_RAD)
+    own = example.scored(trajectories, [t["observed_action"] for t in trajectories])
+    assert own == tuple(map(sum, zip(*(play.identification(t, contact_free=True)
+                                      for t in trajectories))))
+    rng = np.random.default_rng(0)
+    coarse = example.scored(trajectories, example.imm_named(trajectories, 0.02, rng))
+    fine = example.scored(trajectories, example.imm_named(trajectories, 0.0025, rng))
+    assert coarse[0] == fine[0] == own[0] > 0
+    assert fine[1] > coarse[1], (coarse, fine)
+    smoothed = example.scored(trajectories, example.smoothed_named(trajectories, 2, 10.0))
+    assert smoothed[0] == own[0] and 0 < smoothed[1] < smoothed[0]
