@@ -85,12 +85,17 @@ def _names(text):
     return names
 
 
-def positive_int(text):
-    """An argparse type: a whole number > 0, with a one-line error."""
+def _int(text):
+    """int(text), or a one-line argparse error."""
     try:
-        value = int(text)
+        return int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+
+
+def positive_int(text):
+    """An argparse type: a whole number > 0, with a one-line error."""
+    value = _int(text)
     if value <= 0:
         raise argparse.ArgumentTypeError(f"expected a number > 0, got {value}")
     return value
@@ -235,10 +240,7 @@ def _train_evader(args):
 def _whole_number(low, what):
     """An argparse type: a whole number >= low, the error naming what is allowed."""
     def parse(text):
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        value = _int(text)
         if value < low:
             raise argparse.ArgumentTypeError(f"{what} must be a whole number >= {low}, got "
                                              f"{value}")
