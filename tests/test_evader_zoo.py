@@ -5,7 +5,7 @@ import pytest
 
 from estimation import noise
 from pursuit_mj import evaders
-from pursuit_mj.game import scenario, suite
+from pursuit_mj.game import play, scenario, suite
 
 
 def _play(evader, seconds, **task_kwargs):
@@ -26,9 +26,9 @@ def _heading_at(states, t):
 
 def test_the_zoo_is_registered_beside_the_first_three():
     for name in ("rule_based", "stochastic_preference", "potential_field", "feint",
-                 "line_runner", "switcher"):
+                 "line_runner", "switcher", "foul_aware"):
         assert name in evaders.NAMES
-    for name in ("feint", "line_runner", "switcher"):
+    for name in ("feint", "line_runner", "switcher", "foul_aware"):
         evader = evaders.make(name)
         assert callable(evader) and callable(evader.reset)
 
@@ -126,3 +126,91 @@ def test_the_switcher_changes_habit_part_way_through_a_chain():
 def test_bad_gains_are_refused_by_name(name, kwargs, word):
     with pytest.raises(ValueError, match=word):
         evaders.make(name, **kwargs)
+
+
+def _state(evader, pursuer, has_ball=True):
+    """A GameState with E at `evader` and P at `pursuer` (x, y, theta, v, omega each), the ball
+    at E's dribbler."""
+    from pursuit_mj.game.game_state import BallState, GameState, RobotState
+
+    e = RobotState(*map(float, evader))
+    ball = BallState(e.x + 0.4 * np.cos(e.theta), e.y + 0.4 * np.sin(e.theta), 0.0, 0.0)
+    return GameState(0.0, RobotState(*map(float, pursuer)), e, ball, has_ball)
+
+
+def _clears(state, command, evader):
+    """Whether E driving `command` from `state` keeps its footprint, grown by the evader's gap,
+    off P's (P holding its motion) at every 0.1 s sample of the evader's horizon: worked out
+    here from the world's unicycle and footprints, not the evader's own check."""
+    from pursuit_mj.world import footprint, robot
+
+    own = footprint.footprint("evader")
+    grown = footprint.Footprint(own.half_length_m + evader.gap_m, own.half_width_m + evader.gap_m)
+    e, p = state.evader, state.pursuer
+    for t in np.arange(1, 6) * 0.1:
+        ex, ey, et = robot.unicycle(e.x, e.y, e.theta, command.v, command.omega, t)
+        px, py, pt = robot.unicycle(p.x, p.y, p.theta, p.v, p.omega, t)
+        if footprint.overlap_depth(px - ex, py - ey, et, pt, grown,
+                                   footprint.footprint("pursuer")) > 0.0:
+            return False
+    return True
+
+
+def test_the_foul_aware_evader_yields_rather_than_run_into_a_standing_p():
+    """P stands 0.9 m ahead of E, its flank to E: the rules turn E toward the goal's side at
+    full speed, which in 0.5 s would put E's front into P's flank. The foul-aware E takes
+    another command, one that keeps clear of P; far from P it plays the rules unchanged."""
+    from pursuit_mj.evaders.foul_aware import FoulAwareEvader
+    from pursuit_mj.evaders.rule_based import RuleBasedEvader
+
+    evader, rules = FoulAwareEvader(), RuleBasedEvader()
+    state = _state((5.0, 2.5, 0.0, 1.5, 0.0), (5.9, 2.5, np.pi / 2, 0.0, 0.0))
+    intended = rules(state)
+    assert rules.last_rule == "avoid" and intended.v == 1.5 and intended.omega == 1.0
+    assert not _clears(state, intended, evader)
+    command = evader(state)
+    assert evader.yielded and evader.last_rule == "avoid"
+    assert command != intended and not command.shoot
+    assert _clears(state, command, evader)
+    # Far from P: the rules' own command, a shot included.
+    for far in (_state((5.0, 2.5, 0.0, 1.5, 0.0), (1.0, 0.5, 0.0, 0.0, 0.0)),
+                _state((8.0, 2.5, 0.0, 1.5, 0.0), (1.0, 0.5, 0.0, 0.0, 0.0))):
+        assert evader(far) == rules(far) and not evader.yielded
+    assert rules.last_rule == "shoot"
+
+
+def test_the_foul_aware_evader_stops_where_nothing_keeps_clear():
+    """P drives head-on at E from 0.6 m: every command of E closes on P within its horizon, so
+    E stops, and a contact P then makes is P's."""
+    from pursuit_mj.evaders.foul_aware import FoulAwareEvader
+
+    evader = FoulAwareEvader()
+    command = evader(_state((5.0, 2.5, 0.0, 1.5, 0.0), (5.6, 2.5, np.pi, 1.5, 0.0)))
+    assert evader.yielded and command == (0.0, 0.0, False)
+
+
+def test_the_foul_aware_evader_takes_away_the_fouls_the_rule_based_one_gives_p():
+    """At 0.6 rad the legal self-adaptive pursuer wins its first games by E's fouls: the
+    rule-based E runs into it. The foul-aware E, in the same games, commits none."""
+    from pursuit_mj import pursuers
+
+    outcomes = {}
+    for name in ("rule_based", "foul_aware"):
+        env = suite.load("intercept", "dribble", task_kwargs={"start_angle": 0.6, "random": 0,
+                                                              "evader": name})
+        pursuer = pursuers.make("self_adaptive", legal=True)
+        outcomes[name] = []
+        for seed in range(2):
+            env.task.seed(seed)
+            outcomes[name].append(play.run_game(env, pursuer).outcome)
+    assert outcomes["rule_based"] == ["evader_foul", "evader_foul"]
+    assert "evader_foul" not in outcomes["foul_aware"], outcomes
+
+
+@pytest.mark.parametrize("kwargs, word", [({"horizon_s": -1.0}, "horizon_s"),
+                                          ({"gap_m": float("inf")}, "gap_m"),
+                                          ({"sample_s": 0.6}, "sample_s"),
+                                          ({"steer_gain": -1.0}, "steer_gain")])
+def test_the_foul_aware_evader_refuses_bad_arguments_by_name(kwargs, word):
+    with pytest.raises(ValueError, match=word):
+        evaders.make("foul_aware", **kwargs)

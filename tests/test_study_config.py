@@ -45,7 +45,8 @@ def _error(text, tmp_path):
     return str(info.value)
 
 
-@pytest.mark.parametrize("name", ["small-study.toml", "full-study.toml", "table1.toml"])
+@pytest.mark.parametrize("name", ["small-study.toml", "full-study.toml", "table1.toml",
+                                  "table1-foul-aware.toml"])
 def test_the_shipped_examples_are_valid(name):
     study = config.load(EXAMPLES / name)
     assert study.cells() and study.total_games > 0
@@ -218,3 +219,21 @@ def test_the_table1_example_is_the_study_table1_plays():
     from pursuit_mj.experiments import table1
 
     assert config.load(EXAMPLES / "table1.toml").digest() == table1.Table1Config().study().digest()
+
+
+def test_the_foul_aware_example_plays_table1s_legal_games_against_both_evaders():
+    """examples/table1-foul-aware.toml: its rule-based cells are `make demo`'s Table 1 (the
+    legal pursuers, the same seeds), its foul-aware cells the same games against the other
+    evader."""
+    from pursuit_mj.experiments import table1
+
+    study = config.load(EXAMPLES / "table1-foul-aware.toml")
+    demo = table1.Table1Config(pursuer_kwargs={"legal": True}).study()
+    seeds = {(u.cell.pursuer, u.cell.start_angle_rad): [u.seed(g) for g in range(u.games)]
+             for u in demo.units()}
+    units = study.units()
+    assert {u.cell.evader for u in units} == {"rule_based", "foul_aware"}
+    for unit in units:
+        assert unit.cell.pursuer_kwargs == (("legal", True),)
+        assert [unit.seed(g) for g in range(unit.games)] == seeds[
+            (unit.cell.pursuer, unit.cell.start_angle_rad)]

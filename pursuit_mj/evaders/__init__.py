@@ -32,6 +32,11 @@ def _learned(**kwargs):
     return LearnedEvader(**kwargs)
 
 
+def _foul_aware(**kwargs):
+    from pursuit_mj.evaders.foul_aware import FoulAwareEvader
+    return FoulAwareEvader(**kwargs)
+
+
 def _switcher(**kwargs):
     from pursuit_mj.evaders.switcher import SwitcherEvader
     return SwitcherEvader(**kwargs)
@@ -46,6 +51,8 @@ _REGISTRY = {
     "feint": _feint,
     "line_runner": _line_runner,
     "switcher": _switcher,
+    # The rule-based evader that looks before it drives and yields rather than foul P.
+    "foul_aware": _foul_aware,
     # An MLP residual on the rule-based evader, trained by CMA-ES (learned.py; learned.npz).
     "learned": _learned,
 }

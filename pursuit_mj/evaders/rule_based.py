@@ -19,7 +19,7 @@ import math
 
 from pursuit_mj.game import pitch, scenario
 from pursuit_mj.game.game_state import EvaderCommand
-from pursuit_mj.world import robot
+from pursuit_mj.world import footprint
 
 
 class RuleBasedEvader:
@@ -48,9 +48,8 @@ class RuleBasedEvader:
         self.lookahead_turn_rad = lookahead_turn_rad
         self.edge_margin_m = edge_margin_m
         self.steer_gain = steer_gain
-        geometry = robot.default_geometry("pursuer")
         # P's footprint as a rectangle about its centre (front and back faces alike).
-        self._pursuer_half_extents_m = (geometry.front_face_m, geometry.half_width_m)
+        self._pursuer_half_extents_m = tuple(footprint.footprint("pursuer"))
         self.last_rule = None
 
     def reset(self, random_state):

@@ -16,18 +16,15 @@ depth d, sequence s = ((a1 * n + a2) * n + ...) + ad, so the children of s are s
 import numpy as np
 
 from pursuit_mj.game import pitch, scenario
+from pursuit_mj.world import robot
 
 
 def unicycle(x, y, theta, speed_mps, omega_rad_s, duration_s):
     """(x m, y m, theta rad) after driving at speed_mps with yaw rate omega_rad_s for duration_s
-    from (x, y, theta): the exact arc, straight where omega = 0. Broadcasts; theta wrapped to
-    [-pi, pi)."""
-    half = 0.5 * np.asarray(omega_rad_s) * duration_s
-    # Chord of the arc: v t sin(w t / 2) / (w t / 2), along the mean heading (np.sinc is
-    # sin(pi u) / (pi u), so it is exact and finite at omega = 0).
-    chord = speed_mps * duration_s * np.sinc(half / np.pi)
-    mid = theta + half
-    return x + chord * np.cos(mid), y + chord * np.sin(mid), pitch.wrap_angle(theta + 2.0 * half)
+    from (x, y, theta): the world's exact arc (`robot.unicycle`), theta wrapped to [-pi, pi).
+    Broadcasts."""
+    x, y, theta = robot.unicycle(x, y, theta, speed_mps, omega_rad_s, duration_s)
+    return x, y, pitch.wrap_angle(theta)
 
 
 def rollout(pose, speed_mps, actions_per_depth, step_s):

@@ -80,3 +80,15 @@ def wheel_pair(wheels, what):
 def default_geometry(robot="pursuer"):
     """The geometry of `robot` in the intercept scene (`models/scene.xml`)."""
     return RobotGeometry.from_model(scene.scene_model(), robot)
+
+
+def unicycle(x, y, theta, speed_mps, omega_rad_s, duration_s):
+    """(x m, y m, theta rad) after driving at speed_mps with yaw rate omega_rad_s for duration_s
+    from (x, y, theta): the exact arc, straight where omega = 0. Broadcasts; theta is not
+    wrapped (theta + omega * duration)."""
+    half = 0.5 * np.asarray(omega_rad_s) * duration_s
+    # Chord of the arc: v t sin(w t / 2) / (w t / 2), along the mean heading (np.sinc is
+    # sin(pi u) / (pi u), so it is exact and finite at omega = 0).
+    chord = speed_mps * duration_s * np.sinc(half / np.pi)
+    mid = theta + half
+    return x + chord * np.cos(mid), y + chord * np.sin(mid), theta + 2.0 * half
