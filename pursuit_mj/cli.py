@@ -180,8 +180,9 @@ def _bench(args):
     print(bench.to_json(results) if args.json else bench.table(results))
 
 
-def _run_arguments(parser, force_help):
-    """The options every sub-command that plays many games shares."""
+def _run_arguments(parser, force_help=None):
+    """The options every sub-command that plays many games shares (--force where force_help
+    says what it does)."""
     from pursuit_mj.experiments.study.command import BACKENDS
 
     parser.add_argument("--workers", type=positive_int, default=None, metavar="N",
@@ -190,7 +191,8 @@ def _run_arguments(parser, force_help):
                         help="local: a process pool; ray: a Ray cluster (pip install .[cluster])")
     parser.add_argument("--address", default=None, metavar="HOST:PORT",
                         help="Ray cluster to join (default: $RAY_ADDRESS, else a local one)")
-    parser.add_argument("--force", action="store_true", help=force_help)
+    if force_help is not None:
+        parser.add_argument("--force", action="store_true", help=force_help)
     _progress_argument(parser)
 
 
@@ -296,14 +298,7 @@ def _train_evader_arguments(commands):
                         help="what this run is, written into the weights' configuration")
     parser.add_argument("--out", default="results/evader", metavar="DIR",
                         help="the run's directory: checkpoint, weights, history, curve")
-    parser.add_argument("--workers", type=positive_int, default=None, metavar="N",
-                        help=_workers_help())
-    from pursuit_mj.experiments.study.command import BACKENDS
-    parser.add_argument("--backend", choices=BACKENDS, default="local",
-                        help="local: a process pool; ray: a Ray cluster (pip install .[cluster])")
-    parser.add_argument("--address", default=None, metavar="HOST:PORT",
-                        help="Ray cluster to join (default: $RAY_ADDRESS, else a local one)")
-    _progress_argument(parser)
+    _run_arguments(parser)
     parser.set_defaults(run=_train_evader)
 
 
