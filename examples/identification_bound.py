@@ -27,7 +27,7 @@ import numpy as np
 from filterpy.common import Q_discrete_white_noise
 from filterpy.kalman import KalmanFilter
 
-from estimation import ctrv, filters, identification, noise
+from estimation import filters, identification, noise, tracks
 from pursuit_mj import pursuers
 from pursuit_mj.experiments import table1
 from pursuit_mj.game import play, scenario, suite
@@ -72,15 +72,12 @@ def imm_named(trajectories, sigma, rng):
     named = []
     for trajectory in trajectories:
         poses = np.asarray(trajectory["evader_pose"], dtype=float).reshape(-1, 3)
-        measured = poses + rng.normal(0.0, sigma, poses.shape)
-        measured[:, 2] = ctrv.wrap_angle(measured[:, 2])
-        model = filters.make("ctrv_imm", dt=scenario.CONTROL_PERIOD_S,
-                             measurement_noise=noise.GaussianPose(sigma, sigma))
-        model.reset(measured[0])
-        guess = np.full(len(measured), -1)
-        for i in range(1, len(measured)):
-            guess[i] = identification.nearest_virtual_action(model.update(measured[i]).mean[4],
-                                                             actions)
+        measured = tracks.measure(poses, noise.GaussianPose(sigma, sigma), rng)
+        run = tracks.run_filter(filters.make("ctrv_imm", dt=scenario.CONTROL_PERIOD_S,
+                                             measurement_noise=noise.GaussianPose(sigma, sigma)),
+                                measured)
+        guess = np.full(len(poses), -1)
+        guess[1:] = identification.nearest_virtual_action(run.means[1:, 4], actions)
         named.append(guess)
     return named
 
