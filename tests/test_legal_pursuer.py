@@ -8,6 +8,8 @@ import dm_env
 import numpy as np
 import pytest
 from exact_views import exact_ball_filter, exact_filter
+from paths_by_hand import e_path as _e_path
+from paths_by_hand import p_path as _p_path
 
 from pursuit_mj import pursuers
 from pursuit_mj.game import capture_zone, features, intercept, scenario
@@ -176,37 +178,6 @@ def test_the_acceleration_limit_is_what_the_simulator_does():
 
 # The k = 1 values against a plain loop -------------------------------------------------------
 
-def _p_path(pose, v0, v, omega, a=legal.ACCELERATION_MPS2, h=0.1, n=10):
-    """P's samples by hand: the speed ramps at a, each 0.1 s an arc."""
-    def travelled(t):
-        ramp = min(t, abs(v - v0) / a)
-        return v0 * ramp + 0.5 * math.copysign(a, v - v0) * ramp * ramp + v * (t - ramp)
-    x, y, theta = pose
-    out = []
-    for i in range(n):
-        arc = travelled((i + 1) * h) - travelled(i * h)
-        half = 0.5 * omega * h
-        chord = arc * (math.sin(half) / half if half else 1.0)
-        x, y = x + chord * math.cos(theta + half), y + chord * math.sin(theta + half)
-        theta += omega * h
-        out.append((x, y, theta))
-    return out
-
-
-def _e_path(pose, v, omega, h=0.1, n=10):
-    x0, y0, t0 = pose
-    out = []
-    for i in range(1, n + 1):
-        t = i * h
-        if omega == 0.0:
-            out.append((x0 + v * t * math.cos(t0), y0 + v * t * math.sin(t0), t0))
-        else:
-            out.append((x0 + v / omega * (math.sin(t0 + omega * t) - math.sin(t0)),
-                        y0 - v / omega * (math.cos(t0 + omega * t) - math.cos(t0)),
-                        t0 + omega * t))
-    return out
-
-
 def _loop_values(p_pose, e_pose, v0, probabilities, weight):
     geometry = robot.default_geometry("evader")
     front, offset = geometry.front_face_m, geometry.dribbler_offset_m
@@ -246,7 +217,7 @@ def test_k1_values_equal_a_plain_loop_over_both_players_actions(p_pose, e_pose, 
     probabilities = rng.dirichlet(np.ones(11))
     table = np.tile(probabilities, (108, 1))
     weight = 2.5
-    planner = legal.LegalPlanner(1, contact_weight=weight)
+    planner = legal.LegalPlanner(1, contact_weight=weight, prediction="hold")
     values = planner.sequence_values(np.array(p_pose), np.array(e_pose), table,
                                      pursuer_speed_mps=v0)
     expected, peaks = _loop_values(p_pose, e_pose, v0, probabilities, weight)
@@ -259,7 +230,8 @@ def test_k1_values_equal_a_plain_loop_over_both_players_actions(p_pose, e_pose, 
 
 
 def test_without_contact_weight_the_legal_values_are_the_papers_payoff_at_full_speed():
-    planner = legal.LegalPlanner(1, contact_weight=0.0, acceleration_mps2=math.inf)
+    planner = legal.LegalPlanner(1, contact_weight=0.0, acceleration_mps2=math.inf,
+                                 prediction="hold")
     paper = decision.Planner(1, dtype=np.float64)
     p, e = np.array([6.0, 2.7, math.pi]), np.array([5.0, 2.5, 0.1])
     np.testing.assert_allclose(planner.sequence_values(p, e)[22:],
@@ -270,8 +242,8 @@ def test_without_contact_weight_the_legal_values_are_the_papers_payoff_at_full_s
 
 @pytest.mark.parametrize("aggregate", ["expected", "minimax"])
 def test_the_beams_bounds_choose_as_working_out_every_child(aggregate):
-    wide = legal.LegalPlanner(2, search="beam", beam_width=33)
-    exhaustive = legal.LegalPlanner(2)
+    wide = legal.LegalPlanner(2, search="beam", beam_width=33, prediction="hold")
+    exhaustive = legal.LegalPlanner(2, prediction="hold")
     for p, e, q in timing.sample_states(6, seed=4) + [
             (np.array([6.0, 2.7, math.pi]), np.array([5.0, 2.5, 0.1]), np.full((108, 11), 1 / 11))]:
         q = None if aggregate == "minimax" else q
@@ -320,8 +292,8 @@ def test_a_bad_contact_weight_is_refused_naming_it(value):
 def test_a_capture_masks_the_contact_after_it():
     # Head-on, 1 m apart: P's centre is in E's capture zone from the first sample on, so the
     # bodies' overlap that follows is no foul to fear.
-    planner = legal.LegalPlanner(1, contact_weight=5.0)
-    free = legal.LegalPlanner(1, contact_weight=0.0)
+    planner = legal.LegalPlanner(1, contact_weight=5.0, prediction="hold")
+    free = legal.LegalPlanner(1, contact_weight=0.0, prediction="hold")
     p, e = np.array([6.0, 2.5, math.pi]), np.array([5.0, 2.5, 0.0])
     np.testing.assert_allclose(planner.sequence_values(p, e, pursuer_speed_mps=1.5),
                                free.sequence_values(p, e, pursuer_speed_mps=1.5), atol=1e-12)

@@ -12,7 +12,8 @@ import numpy as np
 
 from pursuit_mj.world.footprint import Footprint, footprint, overlap_depth, overlap_from_parts
 
-__all__ = ["Footprint", "footprint", "overlap_depth", "overlap_from_parts", "masked_peak"]
+__all__ = ["Bodies", "Footprint", "footprint", "overlap_depth", "overlap_from_parts",
+           "masked_peak"]
 
 
 def masked_peak(depth, captured, captured_before=None, axis=-1):
@@ -35,3 +36,30 @@ def masked_peak(depth, captured, captured_before=None, axis=-1):
                                         for i in range(depth.ndim)])
     played = order < np.expand_dims(first, axis)
     return np.where(played, depth, 0.0).max(axis=axis), any_capture
+
+
+class Bodies:
+    """P's and E's footprints and E's capture zone, as the legal planner samples them: how deep
+    the two footprints overlap and whether P's centre is in E's zone, at sampled poses.
+
+    pursuer, evader: `Footprint`s; zone: the `CaptureZone` (while E dribbles)."""
+
+    def __init__(self, pursuer, evader, zone):
+        self.pursuer, self.evader, self.zone = pursuer, evader, zone
+        zone_reach = np.hypot(zone.evader_front_m + zone.depth_m, 0.5 * zone.width_m)
+        # A contact or a capture is possible only with the centres this close (m).
+        self.reach_m = float(max(pursuer.circumradius_m + evader.circumradius_m, zone_reach))
+
+    def sampled(self, dx, dy, cp, sp, ce, se):
+        """(depth m, in_zone) at each sample: P's centre (dx, dy) m from E's (in any one frame),
+        cos and sin of P's heading (cp, sp) and of E's (ce, se); broadcast."""
+        cos_abs = np.abs(cp * ce + sp * se)
+        sin_abs = np.abs(sp * ce - cp * se)
+        # The centres' offset on P's axes (its sign does not matter to the overlap); P's
+        # centre from E's on E's axes (the zone's frame).
+        e_along, e_across = dx * cp + dy * sp, dx * sp - dy * cp
+        p_along, p_across = dx * ce + dy * se, dy * ce - dx * se
+        depth = overlap_from_parts(e_along, e_across, p_along, p_across, cos_abs, sin_abs,
+                                   self.pursuer, self.evader)
+        zone = self.zone
+        return depth, zone.contains(p_along, p_across, 0.0, 0.0, 0.0, zone.evader_front_m)

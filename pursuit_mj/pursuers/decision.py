@@ -30,12 +30,11 @@ import numpy as np
 from pursuit_mj.game import capture_zone as capture_zone_mod
 from pursuit_mj.game import features, scenario, situations
 from pursuit_mj.pursuers import payoff as payoff_mod
-from pursuit_mj.pursuers import prediction
+from pursuit_mj.pursuers import planner, prediction
 from pursuit_mj.world import robot
 
-HORIZONS = (1, 2, 3, 4)
-SEARCHES = ("exhaustive", "beam")
-AGGREGATES = ("expected", "minimax")
+HORIZONS, SEARCHES, AGGREGATES = planner.HORIZONS, planner.SEARCHES, planner.AGGREGATES
+check_horizon = planner.check_horizon
 TIE_TOLERANCE = 1e-6
 # Payoffs per block (about 0.25 MB of float32 per array): a block's arrays stay in cache.
 _BLOCK_ELEMENTS = 60_000
@@ -53,16 +52,7 @@ class Plan(typing.NamedTuple):
     speed_mps: float = scenario.PURSUER_SPEED_MPS
 
 
-def check_horizon(horizon):
-    """Returns horizon if it is an int in 1..4, else raises ValueError naming it."""
-    if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or (
-            horizon not in HORIZONS):
-        raise ValueError(f"horizon must be an integer in 1 ... 4 (prediction steps), "
-                         f"got {horizon!r}")
-    return int(horizon)
-
-
-class Planner:
+class Planner(planner.PlannerBase):
     """P's predictor, payoff and decision tree for a horizon of k steps of step_s seconds.
 
     The trees of P's and E's sequences are worked out once at the origin and moved to the
@@ -84,25 +74,11 @@ class Planner:
                  evader_front_face_m=None, evader_dribbler_offset_m=None,
                  ball_deceleration_mps2=scenario.BALL_DECELERATION_MPS2, dtype=np.float32,
                  capture_zone=None):
-        self.horizon = check_horizon(horizon)
-        if search not in SEARCHES:
-            raise ValueError(f"search must be one of {SEARCHES}, got {search!r}")
-        if search == "beam" and (isinstance(beam_width, bool) or not isinstance(
-                beam_width, (int, np.integer)) or beam_width < 1):
-            raise ValueError(f"beam_width must be a positive integer, got {beam_width!r}")
-        if not (np.isfinite(step_s) and step_s > 0.0):
-            raise ValueError(f"step_s must be a finite number of seconds > 0, got {step_s!r}")
-        self.search = search
-        self.beam_width = int(beam_width) if search == "beam" else None
-        self.step_s = float(step_s)
         self.payoff = payoff_mod.Payoff() if payoff is None else payoff
-        self.partition = situations.check_partition(
-            situations.PaperPartition() if partition is None else partition)
         self.pursuer_actions_rad_s = _check_actions("pursuer_actions_rad_s", pursuer_actions_rad_s)
         self.evader_actions_rad_s = _check_actions("evader_actions_rad_s", evader_actions_rad_s)
         self.evader_speed_mps = float(evader_speed_mps)
         self.ball_deceleration_mps2 = float(ball_deceleration_mps2)
-        self.dtype = np.dtype(dtype)
         if capture_zone is None:
             capture_zone = (capture_zone_mod.default() if evader_front_face_m is None else
                             capture_zone_mod.CaptureZone(evader_front_m=evader_front_face_m))
@@ -113,7 +89,8 @@ class Planner:
                              "give one of them")
         if evader_dribbler_offset_m is None:
             evader_dribbler_offset_m = robot.default_geometry("evader").dribbler_offset_m
-        self.capture_zone = capture_zone
+        super().__init__(horizon, search=search, beam_width=beam_width, step_s=step_s,
+                         partition=partition, capture_zone=capture_zone, dtype=dtype)
         self.evader_dribbler_offset_m = float(evader_dribbler_offset_m)
         k = self.horizon
         inv = 1.0 / self.payoff.scale_m
@@ -133,21 +110,12 @@ class Planner:
         self._first_actions = np.arange(self.pursuer_actions_rad_s.size)
         self._goal_xy = np.asarray(scenario.GOAL_CENTRE_XY_M, dtype=float)
 
-    @property
-    def evader_front_face_m(self):
-        """Where the capture zone starts ahead of E's centre (m)."""
-        return self.capture_zone.evader_front_m
-
-    def set_capture_zone(self, zone):
-        """Plans on `zone` (a `CaptureZone`) from now on; E's tree's targets are worked out
-        again only where it differs from the zone planned on so far."""
-        if zone != self.capture_zone:
-            self.capture_zone = zone
-            self._e_targets = [self._local_targets(s) for s in self._e_tree.local]
+    def _zone_changed(self):
+        """E's tree's targets for the new zone."""
+        self._e_targets = [self._local_targets(s) for s in self._e_tree.local]
 
     def __repr__(self):
-        width = f", beam_width={self.beam_width}" if self.beam_width else ""
-        return (f"Planner(horizon={self.horizon}, search={self.search!r}{width}, "
+        return (f"Planner(horizon={self.horizon}, search={self.search!r}{self._width_repr()}, "
                 f"step_s={self.step_s}, payoff={self.payoff!r}, partition={self.partition!r})")
 
     # Public ---------------------------------------------------------------------------------
@@ -204,8 +172,7 @@ class Planner:
 
     def _evader_values(self, pursuer_pose, evader_pose, probabilities, evader_first_omega,
                        aggregate, situation=None):
-        if aggregate not in AGGREGATES:
-            raise ValueError(f"aggregate must be one of {AGGREGATES}, got {aggregate!r}")
+        planner.check_aggregate(aggregate)
         if evader_first_omega is None:
             tree, local_targets = self._e_tree, self._e_targets
         else:
@@ -246,14 +213,6 @@ class Planner:
         return self._search(pursuer_pose, targets, evader_states,
                             tree.branching, probabilities if first is not None else None, first,
                             aggregate)
-
-    def _check_probabilities(self, probabilities, rows=None):
-        p = np.asarray(probabilities, dtype=self.dtype)
-        expected = (self.partition.size if rows is None else rows, self.evader_actions_rad_s.size)
-        if p.shape != expected:
-            raise ValueError(f"probabilities must have shape {expected} (situations of "
-                             f"{self.partition!r}, virtual actions), got {p.shape}")
-        return p
 
     def _search(self, pursuer_pose, targets, evader_states, e_branching, probabilities, weights,
                 aggregate):

@@ -11,35 +11,47 @@ form plays the same method on robots that may not push:
   about 0.38 s; a step command saturates the wheels' force, so the speed ramps linearly),
   from the speed it has now; each later step starts at the speed the step before commanded.
   The turn rate is taken as commanded at once.
-- **The contact feature**: P's and E's footprints (`contact`), sampled every sample_s along
-  each prediction step as P's action and E's virtual action play out; a pair of paths costs
-  the largest overlap depth before a predicted capture (P's centre in E's capture zone), and
-  contact_weight times it is subtracted from the paper's J. The paper's two features, their
-  weights and E's virtual actions and preferences are unchanged.
+- **P's and E's bodies** (`prediction`): P's and E's footprints (`contact`) are sampled every
+  sample_s along each prediction step as P's action and E's virtual action play out. Two
+  predictions of what the bodies do:
+  - `"brake"` (the default): the brake rule (`braking`). Where P's path would run into E's
+    and P can still brake for it, P's path stops short, standing; the referee's fault rule
+    says who a contact is on. A pair's single payoff is 1 for a predicted capture (a stop on
+    E's path that E's zone reaches first is one), 0 for a contact with P at fault (a foul:
+    E's free kick), else the paper's J at where P's path ends. From k = 2, a pair whose step
+    ended in an event keeps it: P stays where it stopped.
+  - `"hold"`: each action is held for the whole step, and a pair of paths costs the largest
+    overlap depth before a predicted capture (P's centre in E's capture zone), contact_weight
+    times it subtracted from the paper's J.
+  The paper's two features, their weights and E's virtual actions and preferences are
+  unchanged.
 
 A sequence's value is, as in `decision`, the sum over depths of the expected (or, for minimax,
-E's worst) value of J - contact_weight * contact. The search is vectorized over actions,
+E's worst) single payoff. The search is vectorized over actions,
 sequences and samples. `search="beam"` keeps the beam_width best prefixes at each depth over
 all first actions (at k = 2 the paper's form's beam, beam_width per first action, would keep
 all 33 x 33 sequences); `exhaustive` keeps them all. After a shot E is the ball and P plans
 against its path, at its legal speeds, with the contact feature of E's body expected over E's
-virtual actions held equal.
+virtual actions held equal (in both predictions: E's body has no capture zone then).
 """
 
 import math
 
 import numpy as np
 
-from pursuit_mj.game import capture_zone as capture_zone_mod
 from pursuit_mj.game import scenario, situations
-from pursuit_mj.pursuers import contact, decision, prediction
+from pursuit_mj.pursuers import braking, contact, decision, planner
+from pursuit_mj.pursuers import prediction as prediction_mod
 from pursuit_mj.pursuers import payoff as payoff_mod
+from pursuit_mj.pursuers.sampled_paths import Aggregate, Frame, Paths, Prefixes, children_of
 from pursuit_mj.world import robot
 
 SPEEDS_MPS = scenario.LEGAL_PURSUER_SPEEDS_MPS
 # P's speed changes at most this fast (m/s^2): measured, 1.5 m/s <-> 0 in 0.37-0.38 s
 # (tests/test_legal_pursuer.py measures it in the simulator).
-ACCELERATION_MPS2 = 4.0
+ACCELERATION_MPS2 = braking.BRAKING_MPS2
+# What the legal prediction does with P's and E's bodies (module docstring).
+PREDICTIONS = ("brake", "hold")
 SAMPLE_S = scenario.LEGAL_CONTACT_SAMPLE_S
 # Chosen once on the `random` task (seeds 5000-5199, foul rules, k = 1), never on Table 1: of
 # 0, 0.5, 1, 2, 4 and 8 the weight with the most wins of the two legal pursuers' 400 games,
@@ -63,12 +75,18 @@ def check_legal(legal):
 def check_contact_weight(weight):
     """Returns contact_weight as a float if it is a finite number >= 0, else raises ValueError
     naming it."""
-    if (isinstance(weight, (bool, np.bool_)) or not isinstance(weight, (int, float, np.integer,
-                                                                          np.floating))
-            or not math.isfinite(weight) or weight < 0.0):
-        raise ValueError(f"contact_weight must be a finite number >= 0 (the weight of the "
-                         f"contact feature, per metre of overlap), got {weight!r}")
-    return float(weight)
+    return braking.check_non_negative("contact_weight", weight, meaning=" (the weight of the "
+                                      "contact feature, per metre of overlap)")
+
+
+def check_prediction(prediction_name):
+    """Returns the legal prediction's name if it is one of PREDICTIONS, else raises ValueError
+    naming it."""
+    if not isinstance(prediction_name, str) or prediction_name not in PREDICTIONS:
+        raise ValueError(f"legal_prediction must be one of {', '.join(map(repr, PREDICTIONS))} "
+                         f"(the brake rule, or each action held for the whole step), got "
+                         f"{prediction_name!r}")
+    return prediction_name
 
 
 def action_table(speeds_mps=SPEEDS_MPS, turn_rates_rad_s=scenario.PURSUER_ACTIONS_RAD_S):
@@ -78,15 +96,18 @@ def action_table(speeds_mps=SPEEDS_MPS, turn_rates_rad_s=scenario.PURSUER_ACTION
     return np.repeat(speeds, omegas.size), np.tile(omegas, speeds.size)
 
 
-class LegalPlanner:
+class LegalPlanner(planner.PlannerBase):
     """The legal form's predictor, payoff and decision tree; `plan` and `plan_ball` as
     `decision.Planner`'s, with P's speed now (m/s) as an extra argument.
 
     horizon: k steps (1 .. 4) of step_s seconds, each sampled every sample_s (step_s must be
-    a whole number of samples); contact_weight: per metre of overlap; acceleration_mps2: P's
-    speed change limit in its own prediction (math.inf: at once); capture_zone: the
-    `CaptureZone` planned on (None: the scenario's; `set_capture_zone` changes it, as the
-    pursuers do to the task's).
+    a whole number of samples); prediction: "brake" (the default) or "hold" (module
+    docstring); contact_weight: per metre of overlap, the "hold" prediction's contact feature
+    and, in both, E's body's after a shot; acceleration_mps2: P's speed change limit in its own
+    prediction (math.inf: at once); braking_mps2, reaction_s, fault_margin_mps: the brake
+    rule's (`braking.BrakeRule`; the fault margin is the referee's, which `use_referee` hands
+    over); capture_zone: the `CaptureZone` planned on (None: the scenario's;
+    `set_capture_zone` changes it, as the pursuers do to the task's).
     """
 
     def __init__(self, horizon=1, *, search="exhaustive", beam_width=8, step_s=1.0,
@@ -95,16 +116,12 @@ class LegalPlanner:
                  turn_rates_rad_s=scenario.PURSUER_ACTIONS_RAD_S,
                  evader_actions_rad_s=scenario.EVADER_VIRTUAL_ACTIONS_RAD_S,
                  evader_speed_mps=scenario.EVADER_SPEED_MPS,
-                 acceleration_mps2=ACCELERATION_MPS2,
+                 acceleration_mps2=ACCELERATION_MPS2, prediction="brake",
+                 braking_mps2=braking.BRAKING_MPS2, reaction_s=braking.REACTION_S,
+                 fault_margin_mps=braking.BrakeRule().fault_margin_mps,
                  capture_zone=None, ball_deceleration_mps2=scenario.BALL_DECELERATION_MPS2):
-        self.horizon = decision.check_horizon(horizon)
-        if search not in decision.SEARCHES:
-            raise ValueError(f"search must be one of {decision.SEARCHES}, got {search!r}")
-        if search == "beam" and (isinstance(beam_width, bool) or not isinstance(
-                beam_width, (int, np.integer)) or beam_width < 1):
-            raise ValueError(f"beam_width must be a positive integer, got {beam_width!r}")
-        if not (np.isfinite(step_s) and step_s > 0.0):
-            raise ValueError(f"step_s must be a finite number of seconds > 0, got {step_s!r}")
+        self.prediction = check_prediction(prediction)
+        self.brake_rule = braking.BrakeRule.checked(braking_mps2, reaction_s, fault_margin_mps)
         samples = step_s / sample_s if np.isfinite(sample_s) and sample_s > 0.0 else 0.0
         if not (samples >= 1.0 and abs(samples - round(samples)) < 1e-9):
             raise ValueError(f"sample_s must divide step_s ({step_s} s) into a whole number "
@@ -112,14 +129,10 @@ class LegalPlanner:
         if not (acceleration_mps2 > 0.0):
             raise ValueError(f"acceleration_mps2 must be > 0 (m/s^2; math.inf: at once), got "
                              f"{acceleration_mps2!r}")
-        self.search = search
-        self.beam_width = int(beam_width) if search == "beam" else None
-        self.step_s, self.sample_s = float(step_s), float(sample_s)
+        self.sample_s = float(sample_s)
         self.samples = int(round(samples))
         self.contact_weight = check_contact_weight(contact_weight)
         self.payoff = payoff_mod.Payoff() if payoff is None else payoff
-        self.partition = situations.check_partition(
-            situations.PaperPartition() if partition is None else partition)
         self.speeds_mps = np.asarray(speeds_mps, dtype=float)
         self.turn_rates_rad_s = np.asarray(turn_rates_rad_s, dtype=float)
         self.action_speeds_mps, self.pursuer_actions_rad_s = action_table(
@@ -131,8 +144,9 @@ class LegalPlanner:
         self.evader_dribbler_offset_m = robot.default_geometry("evader").dribbler_offset_m
         self.pursuer_footprint = contact.footprint("pursuer")
         self.evader_footprint = contact.footprint("evader")
-        self.set_capture_zone(capture_zone_mod.default() if capture_zone is None
-                              else capture_zone)
+        super().__init__(horizon, search=search, beam_width=beam_width, step_s=step_s,
+                         partition=partition, capture_zone=capture_zone)
+        self._zone_changed()
         h, n = self.sample_s, self.samples
         self._times_s = h * np.arange(1, n + 1)
         omega = self.turn_rates_rad_s[:, None]
@@ -152,45 +166,42 @@ class LegalPlanner:
         self._heading_cos, self._heading_sin = np.cos(self._heading), np.sin(self._heading)
         # Steps after the first start at the speed the step before commanded.
         table = [self._step_samples(v) for v in self.speeds_mps]
-        self._from_speed = _Paths(*(np.stack([getattr(t, c) for t in table])
-                                    for c in ("x", "y", "theta")))
+        self._from_speed = Paths(*(np.stack([getattr(t, c) for t in table])
+                                   for c in ("x", "y", "theta", "speed_mps", "run_m")))
         self._speed_index = np.repeat(np.arange(self.speeds_mps.size), self.turn_rates_rad_s.size)
-        self._e_local = _Paths(*prediction.unicycle(0.0, 0.0, 0.0, self.evader_speed_mps,
+        self._e_local = Paths(*prediction_mod.unicycle(0.0, 0.0, 0.0, self.evader_speed_mps,
                                                      self.evader_actions_rad_s[:, None],
                                                      self._times_s[None, :]))
         self._goal_xy = np.asarray(scenario.GOAL_CENTRE_XY_M, dtype=float)
         self._first = np.arange(self.pursuer_actions_rad_s.size)
 
-    @property
-    def evader_front_face_m(self):
-        """Where the capture zone starts ahead of E's centre (m)."""
-        return self.capture_zone.evader_front_m
-
-    def set_capture_zone(self, zone):
-        """Plans on `zone` (a `CaptureZone`: d1's target and the captures that end the
-        contact feature) from now on."""
-        self.capture_zone = zone
+    def _zone_changed(self):
         self._local_targets = None          # E's first step's targets in its frame, for zone
-        zone_reach = math.hypot(zone.evader_front_m + zone.depth_m, 0.5 * zone.width_m)
-        # Contact or capture is possible only with the centres this close (m).
-        self._reach_m = max(self.pursuer_footprint.circumradius_m
-                            + self.evader_footprint.circumradius_m, zone_reach)
+        self.bodies = contact.Bodies(self.pursuer_footprint, self.evader_footprint,
+                                     self.capture_zone)
+        self._reach_m = self.bodies.reach_m
+
+    def use_fault_margin(self, fault_margin_mps):
+        """Asks the referee's fault margin (m/s) from now on."""
+        self.brake_rule = braking.BrakeRule.checked(self.brake_rule.braking_mps2,
+                                                    self.brake_rule.reaction_s, fault_margin_mps)
 
     def __repr__(self):
-        width = f", beam_width={self.beam_width}" if self.beam_width else ""
-        return (f"LegalPlanner(horizon={self.horizon}, search={self.search!r}{width}, "
+        return (f"LegalPlanner(horizon={self.horizon}, search={self.search!r}"
+                f"{self._width_repr()}, prediction={self.prediction!r}, "
                 f"contact_weight={self.contact_weight}, payoff={self.payoff!r}, "
                 f"partition={self.partition!r})")
 
     # P's and E's predicted samples -----------------------------------------------------------
 
     def _step_samples(self, speed_mps):
-        """P's local samples of one step from speed_mps: a _Paths of (A, S) arrays (x m, y m,
-        theta rad), per action: the speed ramps to the commanded one at the acceleration
-        limit."""
+        """P's local samples of one step from speed_mps: a Paths of (A, S) arrays (x m, y m,
+        theta rad, speed m/s, distance run m), per action: the speed ramps to the commanded one
+        at the acceleration limit."""
         t = self._times_s
         if math.isinf(self.acceleration_mps2):
             travelled = self._travelled_at_speed
+            speed = np.broadcast_to(self.speeds_mps[:, None], travelled.shape)
         else:
             # v(t) = speed + sign(gap) a min(t, |gap| / a): the commanded speed's distance less
             # what the ramp loses (or gains) on the way.
@@ -198,13 +209,16 @@ class LegalPlanner:
             ramp = np.minimum(t, np.abs(gap) * (1.0 / self.acceleration_mps2))
             travelled = self._travelled_at_speed - gap * ramp
             travelled += (0.5 * self.acceleration_mps2) * np.sign(gap) * ramp * ramp
+            speed = speed_mps + np.sign(gap) * self.acceleration_mps2 * ramp
         arcs = travelled.copy()
         arcs[:, 1:] -= travelled[:, :-1]
         xy = arcs @ self._chords                     # (speeds, 2 * turn rates * S)
         half = xy.shape[1] // 2
         x = xy[:, :half].reshape(-1, t.size)
         y = xy[:, half:].reshape(-1, t.size)
-        paths = _Paths(x, y, self._heading)
+        turns = self.turn_rates_rad_s.size
+        paths = Paths(x, y, self._heading, np.repeat(speed, turns, axis=0),
+                      np.repeat(travelled, turns, axis=0))
         paths._cos, paths._sin = self._heading_cos, self._heading_sin
         return paths
 
@@ -213,18 +227,15 @@ class LegalPlanner:
         starts at speed_mps, per action."""
         return self._step_samples(float(speed_mps)).stacked()
 
-    def evader_samples(self, evader_pose, evader_first_omega=None):
-        """Per depth: E's world samples, a _Paths of (N_d, S) arrays, of every E sequence
-        (E's first action known where evader_first_omega is given)."""
-        return self._evader_paths(_Paths.pose(evader_pose), evader_first_omega)
-
     def _evader_paths(self, start, evader_first_omega=None):
-        """`evader_samples` from E's pose `start` (a _Paths without samples), in its frame."""
+        """Per depth: E's samples, a Paths of (N_d, S) arrays, of every E sequence from E's
+        pose `start` (a Paths without samples), E's first action known where
+        evader_first_omega is given."""
         local = [self._e_local] * self.horizon
         if evader_first_omega is not None:
-            first = prediction.unicycle(0.0, 0.0, 0.0, self.evader_speed_mps,
+            first = prediction_mod.unicycle(0.0, 0.0, 0.0, self.evader_speed_mps,
                                         float(evader_first_omega), self._times_s[None, :])
-            local = [_Paths(*first)] + local[1:]
+            local = [Paths(*first)] + local[1:]
         out, parents = [], start
         for steps in local:                     # depths, k <= 4
             paths = steps.started_at(parents)
@@ -260,15 +271,15 @@ class LegalPlanner:
         after its shot) the contact feature is that body's, expected over E's virtual actions
         held equal (nothing is learned while the ball is shot; no capture zone at E)."""
         times = self.step_s * np.arange(1, self.horizon + 1)
-        path = prediction.ball_path(ball_state, times, self.ball_deceleration_mps2)
+        path = prediction_mod.ball_path(ball_state, times, self.ball_deceleration_mps2)
         ball = payoff_mod.ball_targets(path, self.capture_zone)
         n, inv = self.pursuer_actions_rad_s.size, 1.0 / self.payoff.scale_m
-        frame = _Frame(pursuer_pose)
+        frame = Frame(pursuer_pose)
         goal = frame.points(self._goal_xy[None, :])[0] * inv
         intercept, ball_xy = frame.points(ball.intercept_xy) * inv, frame.points(ball.ball_xy) * inv
         e_paths = (None if evader_pose is None or not self.contact_weight
                    else self._evader_paths(frame.pose(evader_pose)))
-        prefixes = _Prefixes.start(pursuer_speed_mps)
+        prefixes = Prefixes.start(pursuer_speed_mps)
         for d in range(self.horizon):
             p_paths = self._children(prefixes, d)
             j = self.payoff.pairwise_scaled(p_paths.end_xy(inv), intercept[d:d + 1],
@@ -287,7 +298,7 @@ class LegalPlanner:
     # Internals -------------------------------------------------------------------------------
 
     def _children(self, prefixes, d):
-        """_Paths (P * 33, S): the samples of every kept prefix's children at depth d, in the
+        """Paths (P * 33, S): the samples of every kept prefix's children at depth d, in the
         frame of P's pose now (where the first step starts at the origin)."""
         if d == 0:
             return self._step_samples(prefixes.speed_mps)
@@ -296,88 +307,173 @@ class LegalPlanner:
 
     def _kept(self, prefixes, p_paths, values, sequences, keep):
         n = self.pursuer_actions_rad_s.size
-        return _Prefixes(p_paths.ends().take(keep), self._speed_index[keep % n], None,
+        return Prefixes(p_paths.ends().take(keep), self._speed_index[keep % n], None,
                          sequences[keep], values[keep])
 
     def _values(self, pursuer_pose, evader_pose, probabilities, evader_first_omega, aggregate,
                 situation, pursuer_speed_mps):
-        if aggregate not in decision.AGGREGATES:
-            raise ValueError(f"aggregate must be one of {decision.AGGREGATES}, got "
-                             f"{aggregate!r}")
-        n, k = self.pursuer_actions_rad_s.size, self.horizon
+        """(values, sequences) of the P sequences left at the last depth."""
+        planner.check_aggregate(aggregate)
         # The search works in P's frame now: P's first step needs no moving, and distances
         # and overlaps do not depend on the frame; situations are sorted in the world's.
-        frame = _Frame(pursuer_pose)
-        e_start = frame.pose(evader_pose)
-        e_paths = self._evader_paths(e_start, evader_first_omega)
-        table, weights = None, None
-        if probabilities is not None and aggregate == "expected":
-            getter = getattr(probabilities, "probabilities", None)
-            if evader_first_omega is None:
-                m0 = (situations.situation_of(self.partition, pursuer_pose, evader_pose)
-                      if situation is None else situation)
-                if getter is not None and k == 1:           # the one row used
-                    weights = self._check_probabilities(getter(m0)[None, :], rows=1)
-                else:
-                    table = self._check_probabilities(getter() if getter is not None
-                                                      else probabilities)
-                    weights = table[m0][None, :]
-            else:
-                table = self._check_probabilities(getter() if getter is not None
-                                                  else probabilities)
-                weights = np.ones((1, 1))
-        inv = 1.0 / self.payoff.scale_m
-        goal = frame.points(self._goal_xy[None, :])[0] * inv
-        if k == 1 and aggregate == "expected":     # the paper's k: one step, no prefixes
-            e_now = e_paths[0]
-            targets = (self._first_targets(e_start) if evader_first_omega is None else
-                       payoff_mod.evader_targets(e_now.ends().stacked(),
-                                                 self.evader_front_face_m,
-                                                 self.evader_dribbler_offset_m,
-                                                 self.capture_zone))
-            p_paths = self._step_samples(float(pursuer_speed_mps))
-            j = self._payoffs(p_paths, targets, goal)
-            reachable = self._reachable(e_start, pursuer_speed_mps)
-            if self.contact_weight and reachable.start < self.samples:   # else too far apart
-                j -= self.contact_weight * self._contact(p_paths.samples(reachable),
-                                                         e_now.samples(reachable), None)[0]
-            return (j.mean(axis=1) if weights is None else j @ weights[0]), self._first
-        prefixes = _Prefixes.start(pursuer_speed_mps)
-        captured = None                 # (P prefixes, E sequences): capture predicted before
-        paths = None                    # minimax: each pair's sum over depths so far
-        for d in range(k):              # depths, k <= 4
-            e_now, e_end = e_paths[d], e_paths[d].ends()
-            targets = payoff_mod.evader_targets(e_end.stacked(), self.evader_front_face_m,
-                                                self.evader_dribbler_offset_m, self.capture_zone)
-            p_paths = self._children(prefixes, d)
-            j = self._payoffs(p_paths, targets, goal)
-            branch = e_now.count // (1 if d == 0 else e_paths[d - 1].count)
-            before = None if captured is None else _children_of(captured, n, branch)
-            if aggregate == "minimax" and paths is not None:
-                j += _children_of(paths, n, branch)
+        frame = Frame(pursuer_pose)
+        evader_start = frame.pose(evader_pose)
+        search = _Search(frame, evader_start, self._evader_paths(evader_start, evader_first_omega),
+                         frame.points(self._goal_xy[None, :])[0] * (1.0 / self.payoff.scale_m),
+                         float(pursuer_speed_mps), aggregate)
+        search.table, search.weights = self._weights(pursuer_pose, evader_pose, probabilities,
+                                                     evader_first_omega, aggregate, situation)
+        if self.prediction == "brake":
+            return self._brake_values(search)
+        if self.horizon == 1 and aggregate == "expected":
+            return self._hold_first_step(search, evader_first_omega)
+        return self._hold_values(search)
+
+    def _weights(self, pursuer_pose, evader_pose, probabilities, evader_first_omega, aggregate,
+                 situation):
+        """(table, weights): E's preference table where later depths look situations up in it
+        (else None), and the weights of E's first step (one row; None: equal)."""
+        if probabilities is None or aggregate != "expected":
+            return None, None
+        getter = getattr(probabilities, "probabilities", None)
+        if evader_first_omega is not None:              # E's first action known
+            return self._check_probabilities(getter() if getter is not None
+                                             else probabilities), np.ones((1, 1))
+        now = (situations.situation_of(self.partition, pursuer_pose, evader_pose)
+               if situation is None else situation)
+        if getter is not None and self.horizon == 1:    # the one row used
+            return None, self._check_probabilities(getter(now)[None, :], rows=1)
+        table = self._check_probabilities(getter() if getter is not None else probabilities)
+        return table, table[now][None, :]
+
+    def _hold_first_step(self, search, evader_first_omega):
+        """The "hold" prediction's values at the paper's k = 1: one step, no prefixes."""
+        evader_step = search.evader_paths[0]
+        targets = (self._first_targets(search.evader_start) if evader_first_omega is None else
+                   self._targets(evader_step.ends()))
+        p_paths = self._step_samples(search.speed_mps)
+        payoffs = self._payoffs(p_paths, targets, search.goal)
+        reachable = self._reachable(search.evader_start, search.speed_mps)
+        if self.contact_weight and reachable.start < self.samples:   # else too far apart
+            payoffs -= self.contact_weight * self._contact(p_paths.samples(reachable),
+                                                           evader_step.samples(reachable),
+                                                           None)[0]
+        weights = search.weights
+        return (payoffs.mean(axis=1) if weights is None else payoffs @ weights[0]), self._first
+
+    def _hold_values(self, search):
+        """The "hold" prediction's values, depth by depth over kept prefixes."""
+        n, k, aggregate = self.pursuer_actions_rad_s.size, self.horizon, search.aggregate
+        prefixes = Prefixes.start(search.speed_mps)
+        captured = None             # (P prefixes, E sequences): capture predicted before
+        path_sums = None            # minimax: each pair's sum over depths so far
+        for depth in range(k):      # k <= 4
+            evader_step = search.evader_paths[depth]
+            targets = self._targets(evader_step.ends())
+            p_paths = self._children(prefixes, depth)
+            payoffs = self._payoffs(p_paths, targets, search.goal)
+            branch = self._branch(search, depth)
+            captured_before = None if captured is None else children_of(captured, n, branch)
+            if aggregate == "minimax" and path_sums is not None:
+                payoffs += children_of(path_sums, n, branch)
             sequences = prefixes.children(n)
-            value = _Aggregate(aggregate, weights, prefixes.values, n)
-            need = None if self.beam_width is None else 1 if d == k - 1 else self.beam_width
-            values, captured, j = self._with_contact(p_paths, e_now, before, j, value,
-                                                     sequences, need)
+            value = Aggregate(aggregate, search.weights, prefixes.values, n)
+            exact = None if self.beam_width is None else 1 if depth == k - 1 else self.beam_width
+            values, captured, payoffs = self._with_contact(p_paths, evader_step, captured_before,
+                                                           payoffs, value, sequences, exact)
             if aggregate == "minimax":
-                paths = j
-            if d == k - 1:
+                path_sums = payoffs
+            if depth == k - 1:
                 return values, sequences
             keep = self._select(values, sequences)
-            if weights is not None:
-                px, py, pt = frame.world(p_paths.ends().take(keep))
-                ex, ey, et = frame.world(e_end)
-                m = situations.classify(self.partition, px[:, None], py[:, None], pt[:, None],
-                                        ex[None, :], ey[None, :], et[None, :])
-                parent_w = weights[keep // n] if weights.shape[0] > 1 else np.broadcast_to(
-                    weights, (keep.size, weights.shape[1]))
-                weights = (parent_w[:, :, None] * table[m]).reshape(keep.size, -1)
+            self._next_weights(search, p_paths, evader_step, keep)
             captured = captured[keep]
-            if paths is not None:
-                paths = paths[keep]
+            if path_sums is not None:
+                path_sums = path_sums[keep]
             prefixes = self._kept(prefixes, p_paths, values, sequences, keep)
         raise AssertionError("unreachable")
+
+    def _brake_values(self, search):
+        """The "brake" prediction's values (`braking`), depth by depth over kept prefixes: a
+        pair whose step ended in an event (a capture, a foul, P standing) keeps it at later
+        depths, with P where its path ended."""
+        n, k, aggregate = self.pursuer_actions_rad_s.size, self.horizon, search.aggregate
+        inv = 1.0 / self.payoff.scale_m
+        prefixes = Prefixes.start(search.speed_mps)
+        ended = None                # (P prefixes, E sequences): braking.Outcomes so far
+        path_sums = None            # minimax: each pair's sum over depths so far
+        for depth in range(k):      # k <= 4
+            evader_step = search.evader_paths[depth]
+            targets = self._targets(evader_step.ends())
+            p_paths = self._children(prefixes, depth)
+            outcomes = braking.outcomes(self.brake_rule, self.bodies,
+                                        self._pursuer_steps(p_paths, prefixes, depth),
+                                        _evader_steps(evader_step, self.evader_speed_mps))
+            branch = self._branch(search, depth)
+            if ended is not None:       # an event at an earlier depth stands
+                before = braking.Outcomes(*(children_of(a, n, branch) for a in ended))
+                keep_before = before.kind != braking.CLEAR
+                outcomes = braking.Outcomes(*(np.where(keep_before, b, o)
+                                              for b, o in zip(before, outcomes)))
+            payoffs = self.payoff.at_points_scaled(outcomes.end_x * inv, outcomes.end_y * inv,
+                                                   targets.intercept_xy * inv,
+                                                   targets.ball_xy * inv, search.goal)
+            payoffs = np.where(outcomes.kind == braking.CAPTURE, 1.0,
+                               np.where(outcomes.kind == braking.PURSUER_FAULT, 0.0, payoffs))
+            if aggregate == "minimax" and path_sums is not None:
+                payoffs += children_of(path_sums, n, branch)
+            sequences = prefixes.children(n)
+            values = Aggregate(aggregate, search.weights, prefixes.values, n)(payoffs, None)
+            if aggregate == "minimax":
+                path_sums = payoffs
+            if depth == k - 1:
+                return values, sequences
+            keep = self._select(values, sequences)
+            self._next_weights(search, p_paths, evader_step, keep)
+            ended = braking.Outcomes(*(a[keep] for a in outcomes))
+            if path_sums is not None:
+                path_sums = path_sums[keep]
+            prefixes = self._kept(prefixes, p_paths, values, sequences, keep)
+        raise AssertionError("unreachable")
+
+    def _pursuer_steps(self, p_paths, prefixes, depth):
+        """P's paths at depth as the brake rule reads them (`braking.PursuerSteps`)."""
+        n = self.pursuer_actions_rad_s.size
+        if depth == 0:
+            start_x = start_y = np.zeros(p_paths.count)
+            start_speed = np.full(p_paths.count, prefixes.speed_mps)
+        else:
+            start_x = np.repeat(prefixes.poses.x, n)
+            start_y = np.repeat(prefixes.poses.y, n)
+            start_speed = np.repeat(self.speeds_mps[prefixes.speed_index], n)
+        return braking.PursuerSteps(p_paths.x, p_paths.y, p_paths.cos, p_paths.sin,
+                                    p_paths.speed_mps, p_paths.run_m, start_x, start_y,
+                                    start_speed)
+
+    def _branch(self, search, depth):
+        """How many children each E sequence of the depth before has at depth."""
+        paths = search.evader_paths
+        return paths[depth].count // (1 if depth == 0 else paths[depth - 1].count)
+
+    def _targets(self, evader_ends):
+        """E's Targets (intercepting points and ball points, in P's frame) at evader_ends."""
+        return payoff_mod.evader_targets(evader_ends.stacked(), self.evader_front_face_m,
+                                         self.evader_dribbler_offset_m, self.capture_zone)
+
+    def _next_weights(self, search, p_paths, evader_step, keep):
+        """E's preference weights of the kept prefixes' next depth, each pair's predicted
+        situation looked up in the table (nothing to do with equal weights)."""
+        if search.weights is None:
+            return
+        n = self.pursuer_actions_rad_s.size
+        px, py, pt = search.frame.world(p_paths.ends().take(keep))
+        ex, ey, et = search.frame.world(evader_step.ends())
+        m = situations.classify(self.partition, px[:, None], py[:, None], pt[:, None],
+                                ex[None, :], ey[None, :], et[None, :])
+        weights = search.weights
+        parent = weights[keep // n] if weights.shape[0] > 1 else np.broadcast_to(
+            weights, (keep.size, weights.shape[1]))
+        search.weights = (parent[:, :, None] * search.table[m]).reshape(keep.size, -1)
 
     def _first_targets(self, e_start):
         """E's targets after its first step (every virtual action) from e_start (a pose in
@@ -465,7 +561,7 @@ class LegalPlanner:
         pair, sample = np.divmod(near, n)
         p_at = (pair // e) * n + sample
         e_at = (pair % e) * n + sample
-        depth, inside = self._sampled(dx.ravel()[near], dy.ravel()[near],
+        depth, inside = self.bodies.sampled(dx.ravel()[near], dy.ravel()[near],
                                       p_paths.cos.ravel()[p_at], p_paths.sin.ravel()[p_at],
                                       e_paths.cos.ravel()[e_at], e_paths.sin.ravel()[e_at])
         inside &= zone
@@ -483,7 +579,7 @@ class LegalPlanner:
         return peak.reshape(a, e), captured.reshape(a, e)
 
     def _sampled_pairs(self, p_paths, e_paths):
-        """`_sampled` of every P path against every E path: (S, P paths, E paths) arrays.
+        """`contact.Bodies.sampled` of every P path against every E path: (S, P paths, E paths) arrays.
         Each player's samples are first repeated out to the full size, samples first: numpy
         runs a broadcast or a reduction over a short last axis several times slower than a
         flat pass."""
@@ -499,23 +595,8 @@ class LegalPlanner:
         dx -= spread_e(e_paths.x)
         dy = spread_p(p_paths.y)
         dy -= spread_e(e_paths.y)
-        return self._sampled(dx, dy, spread_p(p_paths.cos), spread_p(p_paths.sin),
+        return self.bodies.sampled(dx, dy, spread_p(p_paths.cos), spread_p(p_paths.sin),
                              spread_e(e_paths.cos), spread_e(e_paths.sin))
-
-    def _sampled(self, dx, dy, cp, sp, ce, se):
-        """(depth, in_zone) at each sample: P's centre (dx, dy) m from E's (in the search's
-        frame), cos and sin of P's heading (cp, sp) and of E's (ce, se); broadcast."""
-        cos_abs = np.abs(cp * ce + sp * se)
-        sin_abs = np.abs(sp * ce - cp * se)
-        # The centres' offset on P's axes (its sign does not matter to the overlap); P's
-        # centre from E's on E's axes (the zone's frame).
-        e_along, e_across = dx * cp + dy * sp, dx * sp - dy * cp
-        p_along, p_across = dx * ce + dy * se, dy * ce - dx * se
-        depth = contact.overlap_from_parts(e_along, e_across, p_along, p_across, cos_abs,
-                                           sin_abs, self.pursuer_footprint,
-                                           self.evader_footprint)
-        zone = self.capture_zone
-        return depth, zone.contains(p_along, p_across, 0.0, 0.0, 0.0, zone.evader_front_m)
 
     def _select(self, values, sequences):
         """Indices of the prefixes to expand: all, or the beam_width best (ties: the first
@@ -541,150 +622,17 @@ class LegalPlanner:
                              float(self.action_speeds_mps[first]))
 
 
-class _Paths:
-    """Predicted samples of N paths: x (m), y (m) and theta (rad) arrays of one shape, the
-    paths along the first axis, samples in time order along the last (poses: no sample
-    axis); cos and sin of theta worked out once."""
+class _Search:
+    """One plan's frame (P's pose now), E's start and its paths per depth in that frame, the
+    goal's centre there divided by the payoff's scale, P's speed now (m/s), the aggregate, and
+    E's preference table and weights (set by `LegalPlanner._weights`)."""
 
-    def __init__(self, x, y, theta):
-        self.x, self.y, self.theta = x, y, theta
-        self._cos = self._sin = None
-
-    @classmethod
-    def pose(cls, pose):
-        return cls(*(np.array([float(v)]) for v in pose[:3]))
-
-    @property
-    def count(self):
-        return self.x.shape[0]
-
-    @property
-    def cos(self):
-        if self._cos is None:
-            self._cos = np.cos(self.theta)
-        return self._cos
-
-    @property
-    def sin(self):
-        if self._sin is None:
-            self._sin = np.sin(self.theta)
-        return self._sin
-
-    def take(self, index):
-        out = _Paths(self.x[index], self.y[index], self.theta[index])
-        if self._cos is not None:
-            out._cos, out._sin = self._cos[index], self._sin[index]
-        return out
-
-    def samples(self, index):
-        """These paths at the samples `index` (a slice of the last axis)."""
-        out = _Paths(self.x[..., index], self.y[..., index], self.theta[..., index])
-        if self._cos is not None:
-            out._cos, out._sin = self._cos[..., index], self._sin[..., index]
-        return out
-
-    def ends(self):
-        """The poses at the last sample, (N,) arrays."""
-        out = _Paths(self.x[..., -1], self.y[..., -1], self.theta[..., -1])
-        if self._cos is not None:
-            out._cos, out._sin = self._cos[..., -1], self._sin[..., -1]
-        return out
-
-    def end_xy(self, scale):
-        """(N, 2): the last samples' positions times scale."""
-        return np.stack([self.x[:, -1], self.y[:, -1]], axis=1) * scale
-
-    def stacked(self):
-        return np.stack([self.x, self.y, self.theta], axis=-1)
-
-    def started_at(self, poses, per_parent=False):
-        """These local paths (L, S) (or (P, L, S), one set per pose: per_parent) started at
-        each of poses (P,): (P * L, S) world paths, each pose's L in a row."""
-        if poses.count == 1 and not per_parent:       # one start (E's first step): scalars
-            x0, y0, t0 = float(poses.x[0]), float(poses.y[0]), float(poses.theta[0])
-            c, s = math.cos(t0), math.sin(t0)
-            return _Paths(x0 + (c * self.x - s * self.y), y0 + (s * self.x + c * self.y),
-                          t0 + self.theta)
-        x0, y0, t0 = poses.x[:, None, None], poses.y[:, None, None], poses.theta[:, None, None]
-        c, s = poses.cos[:, None, None], poses.sin[:, None, None]
-        lx, ly = (self.x, self.y) if per_parent else (self.x[None], self.y[None])
-        lt = self.theta if per_parent else self.theta[None]
-        shape = (-1, self.x.shape[-1])
-        out = _Paths((x0 + c * lx - s * ly).reshape(shape), (y0 + s * lx + c * ly).reshape(shape),
-                     np.broadcast_to(t0 + lt, np.broadcast_shapes(
-                         np.shape(x0 + lx), np.shape(t0 + lt))).reshape(shape))
-        return out
+    def __init__(self, frame, evader_start, evader_paths, goal, speed_mps, aggregate):
+        self.frame, self.evader_start, self.evader_paths = frame, evader_start, evader_paths
+        self.goal, self.speed_mps, self.aggregate = goal, speed_mps, aggregate
+        self.table = self.weights = None
 
 
-class _Prefixes:
-    """P's kept prefixes: end poses (a _Paths of (P,) arrays), the speed index each commanded
-    last (P,), P's speed now (before the first step), their sequence codes (P,) and values so
-    far (P,)."""
-
-    def __init__(self, poses, speed_index, speed_mps, codes, values):
-        self.poses, self.speed_index, self.speed_mps = poses, speed_index, speed_mps
-        self.codes, self.values = codes, values
-
-    @classmethod
-    def start(cls, speed_mps):
-        """The empty prefix: P at the origin of its own frame, at speed_mps."""
-        return cls(_Paths.pose((0.0, 0.0, 0.0)), None, float(speed_mps),
-                   np.zeros(1, dtype=np.int64), np.zeros(1))
-
-    def children(self, n):
-        """The codes of every prefix's n children."""
-        return (self.codes[:, None] * n + np.arange(n)).ravel()
-
-
-class _Aggregate:
-    """The value at one depth of P's children from their payoffs j (children, E sequences):
-    the expected payoff under weights (None: equal; one row, or one per prefix) plus the
-    prefix's value so far, or (minimax) E's worst path sum (j holds the sums)."""
-
-    def __init__(self, aggregate, weights, prefix_values, n):
-        self.aggregate, self.weights, self.prefix_values, self.n = (aggregate, weights,
-                                                                    prefix_values, n)
-
-    def __call__(self, j, rows):
-        """Values of the children `rows` (None: all) whose payoffs are j."""
-        if self.aggregate == "minimax":
-            return j.min(axis=1)
-        parents = (np.arange(j.shape[0]) if rows is None else rows) // self.n
-        w = self.weights
-        if w is None:
-            values = j.mean(axis=1)
-        elif w.shape[0] == 1:
-            values = j @ w[0]
-        else:
-            values = np.einsum("an,an->a", j, w[parents])
-        return values + self.prefix_values[parents]
-
-
-class _Frame:
-    """P's frame now: the world seen from P's pose (x m, y m, theta rad)."""
-
-    def __init__(self, pose):
-        self.x, self.y, self.theta = (float(v) for v in pose[:3])
-        self.c, self.s = math.cos(self.theta), math.sin(self.theta)
-
-    def points(self, xy):
-        """(N, 2) world points in the frame."""
-        dx, dy = xy[:, 0] - self.x, xy[:, 1] - self.y
-        return np.stack([self.c * dx + self.s * dy, self.c * dy - self.s * dx], axis=1)
-
-    def pose(self, pose):
-        """A world pose as a _Paths pose in the frame."""
-        dx, dy = float(pose[0]) - self.x, float(pose[1]) - self.y
-        return _Paths.pose((self.c * dx + self.s * dy, self.c * dy - self.s * dx,
-                            float(pose[2]) - self.theta))
-
-    def world(self, poses):
-        """(x, y, theta) world arrays of poses (a _Paths without samples) in the frame."""
-        return (self.x + self.c * poses.x - self.s * poses.y,
-                self.y + self.s * poses.x + self.c * poses.y, self.theta + poses.theta)
-
-
-def _children_of(pairs, n, branch):
-    """A (P, E) array repeated for each P prefix's n children and each E sequence's branch
-    children: (P * n, E * branch)."""
-    return np.repeat(np.repeat(pairs, n, axis=0), branch, axis=1)
+def _evader_steps(paths, speed_mps):
+    """E's paths as the brake rule reads them (`braking.EvaderSteps`)."""
+    return braking.EvaderSteps(paths.x, paths.y, paths.cos, paths.sin, speed_mps)

@@ -146,7 +146,12 @@ class Payoff:
         points and ball points (N, 2) and the goal's centre (2,), all relative to one origin
         and divided by k: `outer_parts`' payoff in whole-array broadcasts, which for one
         step of the tree (A = N = 11) costs half as many numpy calls."""
-        px, py = p[:, 0:1], p[:, 1:2]
+        return self.at_points_scaled(p[:, 0:1], p[:, 1:2], intercept, ball, goal)
+
+    def at_points_scaled(self, px, py, intercept, ball, goal):
+        """(A, N) single payoffs J, float64, for P at (px, py) (each broadcast to (A, N): one
+        point per P path, or one per pair) against the intercepting points and ball points
+        (N, 2) and the goal's centre (2,), all relative to one origin and divided by k."""
         d1 = np.hypot(px - intercept[:, 0], py - intercept[:, 1])
         u, length = _shooting_lines(ball, goal)
         qx, qy = px - ball[:, 0], py - ball[:, 1]                   # (A, N): P from the ball

@@ -33,7 +33,8 @@ class PredictivePursuer(observer.ObservingPursuer):
     (exhaustive up to k = 3, beam of beam_width per first action at k = 4; the legal form:
     exhaustive at k = 1, its beam of beam_width prefixes from k = 2); legal: the robot-level
     legal form (`legal.LegalPlanner`: speeds x turn rates, the contact feature weighted by
-    contact_weight) instead of the paper's (the default); weights (w1, w2)
+    contact_weight) instead of the paper's (the default), whose legal_prediction is "brake"
+    (the brake rule, the default) or "hold" (each action held for the step); weights (w1, w2)
     and scale_m k of the single payoff; preferences: a PreferenceTable to start from (else a
     new one with c0, c and forgetting);
     partition: any `situations` partition (the paper's 108 by default); evader_filter,
@@ -48,11 +49,13 @@ class PredictivePursuer(observer.ObservingPursuer):
                  partition=None, preferences=None, c0=1.0, c=1.0, forgetting=1.0,
                  evader_filter=observer.default_evader_filter,
                  ball_filter=observer.default_ball_filter, identify=observer.default_identify,
-                 dtype=np.float32, legal=False, contact_weight=legal_mod.DEFAULT_CONTACT_WEIGHT):
+                 dtype=np.float32, legal=False, contact_weight=legal_mod.DEFAULT_CONTACT_WEIGHT,
+                 legal_prediction="brake"):
         super().__init__(evader_filter, ball_filter, identify)
         horizon = decision.check_horizon(horizon)
         self.legal = legal_mod.check_legal(legal)
         contact_weight = legal_mod.check_contact_weight(contact_weight)
+        legal_prediction = legal_mod.check_prediction(legal_prediction)
         if search == "auto":
             search = "exhaustive" if horizon <= (1 if self.legal else 3) else "beam"
         self.partition = situations.check_partition(
@@ -62,7 +65,8 @@ class PredictivePursuer(observer.ObservingPursuer):
                                                   step_s=step_s,
                                                   payoff=payoff.Payoff(weights, scale_m),
                                                   partition=self.partition,
-                                                  contact_weight=contact_weight)
+                                                  contact_weight=contact_weight,
+                                                  prediction=legal_prediction)
         else:
             self.planner = decision.Planner(horizon, search=search, beam_width=beam_width,
                                             step_s=step_s, payoff=payoff.Payoff(weights, scale_m),
@@ -113,6 +117,13 @@ class PredictivePursuer(observer.ObservingPursuer):
 
     def _use_capture_zone(self, zone):
         self.planner.set_capture_zone(zone)
+
+    def use_referee(self, referee):
+        """As `ObservingPursuer.use_referee`; the legal form also asks the referee's fault
+        margin."""
+        super().use_referee(referee)
+        if self.legal:
+            self.planner.use_fault_margin(referee.fault_margin_mps)
 
     def reset(self):
         super().reset()
