@@ -141,8 +141,9 @@ def _first(pair, sample, flag, pairs, samples):
     first = np.full(pairs, samples)
     flagged = np.flatnonzero(flag)
     if flagged.size:
-        hit_pairs, at = np.unique(pair[flagged], return_index=True)
-        first[hit_pairs] = sample[flagged[at]]
+        hit = pair[flagged]
+        starts = np.flatnonzero(np.r_[True, hit[1:] != hit[:-1]])   # each pair's first entry
+        first[hit[starts]] = sample[flagged[starts]]
     return first
 
 

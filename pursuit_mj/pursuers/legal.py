@@ -320,14 +320,13 @@ class LegalPlanner(planner.PlannerBase):
         evader_start = frame.pose(evader_pose)
         search = _Search(frame, evader_start, self._evader_paths(evader_start, evader_first_omega),
                          frame.points(self._goal_xy[None, :])[0] * (1.0 / self.payoff.scale_m),
-                         float(pursuer_speed_mps), aggregate)
+                         float(pursuer_speed_mps), aggregate, evader_first_omega)
         search.table, search.weights = self._weights(pursuer_pose, evader_pose, probabilities,
                                                      evader_first_omega, aggregate, situation)
+        first_step = self.horizon == 1 and aggregate == "expected"
         if self.prediction == "brake":
-            return self._brake_values(search)
-        if self.horizon == 1 and aggregate == "expected":
-            return self._hold_first_step(search, evader_first_omega)
-        return self._hold_values(search)
+            return self._brake_first_step(search) if first_step else self._brake_values(search)
+        return self._hold_first_step(search) if first_step else self._hold_values(search)
 
     def _weights(self, pursuer_pose, evader_pose, probabilities, evader_first_omega, aggregate,
                  situation):
@@ -346,11 +345,43 @@ class LegalPlanner(planner.PlannerBase):
         table = self._check_probabilities(getter() if getter is not None else probabilities)
         return table, table[now][None, :]
 
-    def _hold_first_step(self, search, evader_first_omega):
+    def _first_step_targets(self, search):
+        """E's Targets after its first step, in P's frame."""
+        if search.evader_first_omega is None:
+            return self._first_targets(search.evader_start)
+        return self._targets(search.evader_paths[0].ends())
+
+    def _brake_first_step(self, search):
+        """The "brake" prediction's values at the paper's k = 1: one step, no prefixes (the
+        same values as `_brake_values`, with less bookkeeping)."""
+        targets = self._first_step_targets(search)
+        p_paths = self._step_samples(search.speed_mps)
+        if self._reachable(search.evader_start, search.speed_mps).start >= self.samples:
+            payoffs = self._payoffs(p_paths, targets, search.goal)     # too far apart to meet
+        else:
+            payoffs = self._brake_payoffs(
+                braking.outcomes(self.brake_rule, self.bodies,
+                                 self._pursuer_steps(p_paths, Prefixes.start(search.speed_mps),
+                                                     0),
+                                 _evader_steps(search.evader_paths[0], self.evader_speed_mps)),
+                targets, search.goal)
+        weights = search.weights
+        return (payoffs.mean(axis=1) if weights is None else payoffs @ weights[0]), self._first
+
+    def _brake_payoffs(self, outcomes, targets, goal):
+        """Each pair's single payoff by the brake rule: 1 for a capture, 0 for P's fault, else
+        the paper's J where P's path ends."""
+        inv = 1.0 / self.payoff.scale_m
+        payoffs = self.payoff.at_points_scaled(outcomes.end_x * inv, outcomes.end_y * inv,
+                                               targets.intercept_xy * inv,
+                                               targets.ball_xy * inv, goal)
+        return np.where(outcomes.kind == braking.CAPTURE, 1.0,
+                        np.where(outcomes.kind == braking.PURSUER_FAULT, 0.0, payoffs))
+
+    def _hold_first_step(self, search):
         """The "hold" prediction's values at the paper's k = 1: one step, no prefixes."""
         evader_step = search.evader_paths[0]
-        targets = (self._first_targets(search.evader_start) if evader_first_omega is None else
-                   self._targets(evader_step.ends()))
+        targets = self._first_step_targets(search)
         p_paths = self._step_samples(search.speed_mps)
         payoffs = self._payoffs(p_paths, targets, search.goal)
         reachable = self._reachable(search.evader_start, search.speed_mps)
@@ -398,7 +429,6 @@ class LegalPlanner(planner.PlannerBase):
         pair whose step ended in an event (a capture, a foul, P standing) keeps it at later
         depths, with P where its path ended."""
         n, k, aggregate = self.pursuer_actions_rad_s.size, self.horizon, search.aggregate
-        inv = 1.0 / self.payoff.scale_m
         prefixes = Prefixes.start(search.speed_mps)
         ended = None                # (P prefixes, E sequences): braking.Outcomes so far
         path_sums = None            # minimax: each pair's sum over depths so far
@@ -415,11 +445,7 @@ class LegalPlanner(planner.PlannerBase):
                 keep_before = before.kind != braking.CLEAR
                 outcomes = braking.Outcomes(*(np.where(keep_before, b, o)
                                               for b, o in zip(before, outcomes)))
-            payoffs = self.payoff.at_points_scaled(outcomes.end_x * inv, outcomes.end_y * inv,
-                                                   targets.intercept_xy * inv,
-                                                   targets.ball_xy * inv, search.goal)
-            payoffs = np.where(outcomes.kind == braking.CAPTURE, 1.0,
-                               np.where(outcomes.kind == braking.PURSUER_FAULT, 0.0, payoffs))
+            payoffs = self._brake_payoffs(outcomes, targets, search.goal)
             if aggregate == "minimax" and path_sums is not None:
                 payoffs += children_of(path_sums, n, branch)
             sequences = prefixes.children(n)
@@ -624,12 +650,15 @@ class LegalPlanner(planner.PlannerBase):
 
 class _Search:
     """One plan's frame (P's pose now), E's start and its paths per depth in that frame, the
-    goal's centre there divided by the payoff's scale, P's speed now (m/s), the aggregate, and
-    E's preference table and weights (set by `LegalPlanner._weights`)."""
+    goal's centre there divided by the payoff's scale, P's speed now (m/s), the aggregate, E's
+    first turn rate where known (rad/s), and E's preference table and weights (set by
+    `LegalPlanner._weights`)."""
 
-    def __init__(self, frame, evader_start, evader_paths, goal, speed_mps, aggregate):
+    def __init__(self, frame, evader_start, evader_paths, goal, speed_mps, aggregate,
+                 evader_first_omega):
         self.frame, self.evader_start, self.evader_paths = frame, evader_start, evader_paths
         self.goal, self.speed_mps, self.aggregate = goal, speed_mps, aggregate
+        self.evader_first_omega = evader_first_omega
         self.table = self.weights = None
 
 
