@@ -37,6 +37,11 @@ def _foul_aware(**kwargs):
     return FoulAwareEvader(**kwargs)
 
 
+def _body_aware(**kwargs):
+    from pursuit_mj.evaders.body_aware import BodyAwareEvader
+    return BodyAwareEvader(**kwargs)
+
+
 def _switcher(**kwargs):
     from pursuit_mj.evaders.switcher import SwitcherEvader
     return SwitcherEvader(**kwargs)
@@ -53,6 +58,8 @@ _REGISTRY = {
     "switcher": _switcher,
     # The rule-based evader that looks before it drives and yields rather than foul P.
     "foul_aware": _foul_aware,
+    # The same rules checked against P braking or standing too: it goes round P, not into it.
+    "body_aware": _body_aware,
     # An MLP residual on the rule-based evader, trained by CMA-ES (learned.py; learned.npz).
     "learned": _learned,
 }
