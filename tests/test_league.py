@@ -57,6 +57,45 @@ def test_a_tiny_league_plays_every_pursuer_against_every_evader(played):
     assert (out / "win_rates.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_p_wins_are_split_into_interceptions_and_e_fouls(played):
+    """summary.json's cells count P's interceptions (capture, ball out, ball stopped) and E's
+    fouls among the stored games, with the interception rate's Wilson interval; league.md gives
+    that rate in a second pursuers x evaders table and the two counts beside the wins."""
+    from pursuit_mj.game import referee
+
+    out, _ = played
+    rows = _rows(out)
+    summary = json.loads((out / "summary.json").read_text())
+    text = (out / "league.md").read_text()
+    assert "P's interception rate (capture, ball out, ball stopped" in text
+    assert "| pursuer | evader | games | P's wins | interceptions | E's fouls |" in text
+    kinds = set()
+    for starts in league.STARTS:
+        part = text.split(f"## {league.STARTS_TITLES[starts]}")[1].split("\n## ")[0]
+        for cell in summary["starts"][starts]["cells"]:
+            group = [r for r in rows[starts] if (r["pursuer"], r["evader"]) ==
+                     (cell["pursuer"], cell["evader"])]
+            caught = sum(r["outcome"] in referee.INTERCEPTIONS for r in group)
+            fouled = sum(r["outcome"] == "evader_foul" for r in group)
+            kinds |= {r["outcome"] for r in group}
+            assert (cell["interceptions"], cell["evader_fouls"]) == (caught, fouled)
+            assert cell["wins"] == caught + fouled
+            assert cell["interception_rate"] == pytest.approx(caught / len(group))
+            low, high = report.wilson(caught, len(group))
+            assert (cell["interception_low"], cell["interception_high"]) == pytest.approx(
+                (low, high))
+            assert (f"| {cell['pursuer']} | {cell['evader']} | {len(group)} | {cell['wins']} | "
+                    f"{caught} | {fouled} | ") in part
+        by = {(c["pursuer"], c["evader"]): c for c in summary["starts"][starts]["cells"]}
+        rates = part.split("P's interception rate")[1]
+        for pursuer in TINY.pursuers:
+            cells = [by[(pursuer, e)] for e in TINY.evaders]
+            assert f"| {pursuer} | " + " | ".join(
+                f"{c['interception_rate']:.3f} [{c['interception_low']:.3f}, "
+                f"{c['interception_high']:.3f}]" for c in cells) + " |" in rates
+    assert kinds & set(referee.INTERCEPTIONS), kinds     # the split is exercised
+
+
 def test_the_paired_difference_is_over_the_same_seeds_chain_by_chain(played):
     out, _ = played
     rows = _rows(out)

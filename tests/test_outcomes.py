@@ -96,3 +96,19 @@ def test_every_contact_rule_keeps_the_ball_rules(contact):
     env, _, _ = _play("shot", evader_start=(8.0, 2.5), start_angle=0.0, contact=contact,
                       pursuer_start=(5.0, 0.5, 0.0), evader=Standing())
     assert env.task.outcome == "goal"
+
+
+def test_p_wins_are_its_interceptions_and_e_fouls():
+    """The vocabulary every results table splits P's wins by: the interceptions (P's own
+    doing) and E's foul, apart, together P's wins; the tables' helper counts them so."""
+    from pursuit_mj.experiments.study import outcomes
+    from pursuit_mj.game import referee
+
+    assert referee.INTERCEPTIONS == ("capture", "ball_out", "ball_stopped")
+    assert set(referee.PURSUER_WINS) == {*referee.INTERCEPTIONS, outcomes.EVADER_FOUL}
+    assert outcomes.EVADER_FOUL in referee.FOULS and outcomes.EVADER_FOUL in referee.OUTCOMES
+    assert outcomes.INTERCEPTIONS is referee.INTERCEPTIONS
+    played = ["capture", "goal", "evader_foul", "ball_out", "pursuer_foul", "ball_stopped",
+              "timeout", "evader_foul"]
+    assert outcomes.wins_by_kind(played) == (3, 2)
+    assert outcomes.wins_by_kind(iter(played)) == (3, 2)

@@ -94,8 +94,58 @@ def test_the_report_has_its_plots_and_figures(small):
     assert "![win rate](win_rate.png)" in text
     row = next(line for line in text.splitlines()
                if line.startswith("| 0.2 | finite_difference | self_adaptive | 1 | 1 | 10 |"))
-    assert row.count("|") == 21, row                 # every column of the cell's row
+    assert row.count("|") == 24, row                 # every column of the cell's row
     assert not list(out.glob(".*"))          # no temporary file left behind
+
+
+SPLIT_STUDY = """
+[study]
+name = "split"
+seed = 0
+[games]
+task = "dribble"
+start_angles = [0.2, 0.6]
+games_per_chain = 2
+seeding = "angle_index"
+[noise]
+[grid]
+filters = ["default"]
+pursuers = ["self_adaptive"]
+[pursuer_kwargs]
+legal = true
+"""
+
+
+def test_the_report_splits_p_wins_into_interceptions_and_e_fouls(tmp_path):
+    """Table 1's first two legal games at 0.2 and 0.6 rad, where P wins both ways: each cell's
+    wins, interceptions (capture, ball out, ball stopped), E's fouls and the interception rate
+    with its Wilson interval, in summary.json and report.md, are those of its stored games."""
+    from pursuit_mj.experiments.study import report
+    from pursuit_mj.game import referee
+
+    result = command.run_study(config.parse(SPLIT_STUDY), tmp_path, workers=1, progress=False)
+    assert result.played == 4 and result.failed == 0
+    rows = _rows(tmp_path)
+    outcomes = {r["outcome"] for r in rows}
+    assert outcomes & set(referee.INTERCEPTIONS) and "evader_foul" in outcomes, outcomes
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    text = (tmp_path / "report.md").read_text()
+    assert "| wins | interceptions | E's fouls | win rate [95 %] | interception rate [95 %] |" \
+        in text
+    for cell in summary["cells"]:
+        games = [r for r in rows if r["cell_id"] == cell["cell_id"]]
+        caught = sum(r["outcome"] in referee.INTERCEPTIONS for r in games)
+        fouled = sum(r["outcome"] == "evader_foul" for r in games)
+        assert (cell["wins"], cell["interceptions"], cell["evader_fouls"]) == (
+            caught + fouled, caught, fouled)
+        low, high = report.wilson(caught, len(games))
+        row = next(line for line in text.splitlines() if line.startswith(
+            f"| - | default | self_adaptive | 1 | {cell['start_angle_rad']:g} | "))
+        assert row.startswith(
+            f"| - | default | self_adaptive | 1 | {cell['start_angle_rad']:g} | {len(games)} | "
+            f"{caught + fouled} | {caught} | {fouled} | "), row
+        rate = f"{100 * caught / len(games):.1f} % [{100 * low:.1f}, {100 * high:.1f}]"
+        assert f" | {rate} | " in row, row
 
 
 def test_a_finished_study_runs_nothing_again(small, tmp_path):

@@ -236,3 +236,63 @@ def test_the_table_gives_wilson_intervals_the_outcome_mix_and_the_learning_effec
     assert "| pursuer | wins [95 %] | capture | ball out | ball stopped | goal | timeout | " \
            "pursuer foul | evader foul | median game (s) |" in text
     assert "| start angle (rad) | self_adaptive - equal_preference [95 %] |" in text
+
+
+def _wins_by_kind_table(text):
+    """{(start angle text, pursuer): (wins, interceptions, E's fouls)} read from table1.md's
+    table of P's wins by kind."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines)
+                 if line.startswith("| start angle (rad) |") and "| E's fouls |" in line)
+    pursuers = [cell.removesuffix(" wins") for cell in lines[start].strip("|").split(" | ")[1::3]]
+    table = {}
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        cells = line.strip("| ").split(" | ")
+        for index, name in enumerate(pursuers):
+            wins, caught, fouled = cells[1 + 3 * index: 4 + 3 * index]
+            table[(cells[0], name)] = (int(wins.partition("/")[0]), int(caught.split()[0]),
+                                       int(fouled))
+    return table
+
+
+def test_wins_split_into_interceptions_and_e_fouls_as_the_csv_counts_them(tmp_path):
+    """Two legal games at 0.2 and 0.6 rad under the foul rules, where P wins both ways: the
+    table of P's wins by kind counts, per angle and in total, the interceptions (capture, ball
+    out, ball stopped) and E's fouls (evader_foul) of games.csv, and they add up to the wins."""
+    from pursuit_mj.game import referee
+
+    assert cli.main(["table1", "--legal", "--games", "2", "--angles", "0.2,0.6", "--workers",
+                     "1", "--no-progress", "--out", str(tmp_path)]) == 0
+    with open(tmp_path / "games.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert tuple(rows[0]) == table1.CSV_COLUMNS
+    outcomes = {r["outcome"] for r in rows}
+    assert outcomes & set(referee.INTERCEPTIONS) and "evader_foul" in outcomes, outcomes
+    table = _wins_by_kind_table((tmp_path / "table1.md").read_text())
+    for angle in ("0.2", "0.6", "total"):
+        for name in ("self_adaptive", "equal_preference"):
+            mine = [r for r in rows if r["pursuer"] == name and angle in (r["angle_rad"],
+                                                                          "total")]
+            expected = (sum(int(r["pursuer_won"]) for r in mine),
+                        sum(r["outcome"] in referee.INTERCEPTIONS for r in mine),
+                        sum(r["outcome"] == "evader_foul" for r in mine))
+            assert table[(angle, name)] == expected, (angle, name)
+            assert expected[0] == expected[1] + expected[2]
+
+
+def test_the_wins_by_kind_table_reads_as_the_games_went():
+    """Hand-made games: at 0.4 rad self_adaptive captures, puts the ball out and wins on E's
+    foul, then concedes a goal; the table gives 3/4 wins, 2 interceptions with their Wilson
+    interval, 1 E's foul, and a pursuer foul is no win of either kind."""
+    config = table1.Table1Config(angles=(0.4,), games=4, pursuers=("self_adaptive",))
+    played = ("capture", "ball_out", "evader_foul", "goal")
+    rows = [{"angle_rad": 0.4, "pursuer": "self_adaptive", "game": g + 1, "outcome": o,
+             "pursuer_won": int(o != "goal")} for g, o in enumerate(played)]
+    lines = table1._wins_by_kind_lines(config, rows)
+    assert "| start angle (rad) | self_adaptive wins | interceptions | E's fouls |" in lines
+    assert "| 0.4 | 3/4 | 2 [15-85 %] | 1 |" in lines
+    assert "| total | 3/4 | 2 [15-85 %] | 1 |" in lines
+    rows[3].update(outcome="pursuer_foul")
+    assert "| 0.4 | 3/4 | 2 [15-85 %] | 1 |" in table1._wins_by_kind_lines(config, rows)

@@ -21,9 +21,11 @@ numbers), so pursuers are compared on the same games.
 
 The report in OUT (each file written atomically):
 - league.md: per start set and pursuer x evader, P's wins, win rate with the Wilson 95 %
-  interval and the outcomes; and for each evader the paired difference self_adaptive -
-  equal_preference in P's win rate on the same seeds, with a 95 % paired t interval over chains
-  (the chains are the independent units: the games of a chain share a learning pursuer);
+  interval, its interceptions (capture, ball out, ball stopped) and E's fouls, the interception
+  rate with its Wilson interval, and the outcomes; and for each evader the paired difference
+  self_adaptive - equal_preference in P's win rate on the same seeds, with a 95 % paired t
+  interval over chains (the chains are the independent units: the games of a chain share a
+  learning pursuer);
 - win_rates.png: the heat map of P's win rates, one panel per start set;
 - summary.json: the same figures for programs.
 """
@@ -45,6 +47,17 @@ FILES = ("league.md", "win_rates.png", "summary.json")
 STARTS = ("table1_starts", "held_out")
 STARTS_TITLES = {"table1_starts": "Table 1's starts", "held_out": "held-out random starts"}
 PAIRED = ("self_adaptive", "equal_preference")
+# A cell's figures in summary.json (`study.report.aggregate`): P's wins, and of them its
+# interceptions and E's fouls (`study.outcomes`), the rates with their Wilson 95 % intervals.
+CELL_FIGURES = ("games", "ok", "failed", "wins", "win_rate", "win_low", "win_high",
+                "interceptions", "interception_rate", "interception_low", "interception_high",
+                "evader_fouls", "outcomes")
+# The rate tables of league.md: (the cells' figure, its low and high bounds, the table's text).
+RATE_TABLES = (("win_rate", "win_low", "win_high",
+                "P's win rate over finished games with the Wilson 95 % interval:"),
+               ("interception_rate", "interception_low", "interception_high",
+                "P's interception rate (capture, ball out, ball stopped: P's own doing; its "
+                "wins less E's fouls) over the same games with the Wilson 95 % interval:"))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -236,9 +249,7 @@ def summarise(config, rows_by_starts):
                 group = [r for r in rows if r["pursuer"] == pursuer and r["evader"] == evader]
                 figures = study_report.aggregate(group)
                 cells.append({"pursuer": pursuer, "evader": evader,
-                              **{k: figures[k] for k in ("games", "ok", "failed", "wins",
-                                                         "win_rate", "win_low", "win_high",
-                                                         "outcomes")}})
+                              **{k: figures[k] for k in CELL_FIGURES}})
         paired = {}
         if all(name in config.pursuers for name in PAIRED):
             for evader in config.evaders:
@@ -263,6 +274,19 @@ def _rate(value, low=None, high=None, signed=False):
     return text
 
 
+def _rate_table(config, cells, value, low, high, text):
+    """[line]: `text` and the pursuers x evaders table of the cells' `value` with its interval
+    [`low`, `high`]."""
+    by = {(c["pursuer"], c["evader"]): c for c in cells}
+    lines = [text, "", "| pursuer | " + " | ".join(config.evaders) + " |",
+             "|---|" + "---|" * len(config.evaders)]
+    for pursuer in config.pursuers:
+        lines.append(f"| {pursuer} | " + " | ".join(
+            _rate(by[(pursuer, e)][value], by[(pursuer, e)][low], by[(pursuer, e)][high])
+            for e in config.evaders) + " |")
+    return lines
+
+
 def markdown(config, summary):
     """league.md's text."""
     pursuers_text = ", ".join(config.pursuers)
@@ -278,22 +302,17 @@ def markdown(config, summary):
                  "an angle, Table 1's seeds" if starts == "table1_starts" else
                  f"the `random` task, {config.random_chains} chain(s) on held-out seeds (never "
                  "used by training or Table 1)")
-        lines += [f"## {STARTS_TITLES[starts]}", "", f"{where}.", "",
-                  "P's win rate over finished games with the Wilson 95 % interval:", "",
-                  "| pursuer | " + " | ".join(config.evaders) + " |",
-                  "|---|" + "---|" * len(config.evaders)]
-        by = {(c["pursuer"], c["evader"]): c for c in part["cells"]}
-        for pursuer in config.pursuers:
-            lines.append(f"| {pursuer} | " + " | ".join(
-                _rate(by[(pursuer, e)]["win_rate"], by[(pursuer, e)]["win_low"],
-                      by[(pursuer, e)]["win_high"]) for e in config.evaders) + " |")
-        lines += ["", "| pursuer | evader | games | P's wins | win rate [95 % Wilson] | "
-                  "outcomes |", "|---|---|---|---|---|---|"]
+        lines += [f"## {STARTS_TITLES[starts]}", "", f"{where}.", ""]
+        for table in RATE_TABLES:
+            lines += _rate_table(config, part["cells"], *table) + [""]
+        lines += ["| pursuer | evader | games | P's wins | interceptions | E's fouls | "
+                  "win rate [95 % Wilson] | outcomes |", "|---|---|---|---|---|---|---|---|"]
         for c in part["cells"]:
             counts = " ".join(f"{n}{outcomes.letter(o)}" for o, n in
                               ((o, c["outcomes"][o]) for o in outcomes.order(c["outcomes"])))
             games = f"{c['ok']} (+{c['failed']} failed)" if c["failed"] else f"{c['ok']}"
             lines.append(f"| {c['pursuer']} | {c['evader']} | {games} | {c['wins']} | "
+                         f"{c['interceptions']} | {c['evader_fouls']} | "
                          f"{_rate(c['win_rate'], c['win_low'], c['win_high'])} | {counts} |")
         if part["paired"]:
             lines += ["", "Learning's worth: P's win rate of self_adaptive minus that of "

@@ -345,6 +345,7 @@ def markdown(config, rows):
         for n in config.pursuers) + " |")
     lines += ["", "Wins with their Wilson 95 % interval (in %), the games won, and the outcomes "
               "in brackets."]
+    lines += _wins_by_kind_lines(config, rows)
     lines += _outcome_mix_lines(config, rows)
     lines += _learning_effect_lines(config, rows)
     lines += ["", "What the games show (all games of each chain): mean duration; share of control "
@@ -391,6 +392,28 @@ def _wilson_text(wins, games):
         return "[-]"
     low, high = report.wilson(wins, games)
     return f"[{100 * low:.0f}-{100 * high:.0f} %]"
+
+
+def _wins_by_kind_lines(config, rows):
+    """The table of P's wins by kind: per start angle and in total, for each pursuer, its wins,
+    its interceptions with their Wilson 95 % interval, and E's fouls."""
+    lines = ["", f"P's wins split into its {outcomes.KINDS_TEXT}, per start angle and in all; "
+             "the interceptions with their Wilson 95 % interval (in %):", "",
+             "| start angle (rad) | " + " | ".join(
+                 f"{name} wins | interceptions | E's fouls" for name in config.pursuers) + " |",
+             "|---|" + "---|---|---|" * len(config.pursuers)]
+    for angle in list(config.angles) + [None]:
+        cells = []
+        for name in config.pursuers:
+            mine = [r for a in (config.angles if angle is None else (angle,))
+                    for r in _cell(rows, a, name)]
+            wins = sum(int(r["pursuer_won"]) for r in mine)
+            caught, fouled = outcomes.wins_by_kind(r["outcome"] for r in mine)
+            cells.append(f"{wins}/{len(mine)} | {caught} {_wilson_text(caught, len(mine))} | "
+                         f"{fouled}")
+        lines.append(f"| {'total' if angle is None else f'{angle:g}'} | "
+                     + " | ".join(cells) + " |")
+    return lines
 
 
 def _outcome_mix_lines(config, rows):

@@ -37,7 +37,10 @@ from pursuit_mj.game import pitch, scenario
 CONTACT_RULES = ("foul", "play_on", "pass_through")
 OUTCOMES = ("capture", "ball_out", "ball_stopped", "goal", "timeout", "pursuer_foul",
             "evader_foul")
-PURSUER_WINS = ("capture", "ball_out", "ball_stopped", "evader_foul")
+# P's interceptions: the wins of its own doing (the ball captured, put out or stopped); its
+# other win is E's foul (E ran into P).
+INTERCEPTIONS = ("capture", "ball_out", "ball_stopped")
+PURSUER_WINS = (*INTERCEPTIONS, "evader_foul")
 EVADER_WINS = ("goal", "pursuer_foul")
 FOULS = ("pursuer_foul", "evader_foul")
 # The foul rules' parameters and their settled defaults (docs/scenario.md, "Body contact").

@@ -8,6 +8,9 @@ Files written to the study's directory (each to a temporary name, then renamed):
 How each figure is made, from the games' rows (store.GAME_COLUMNS):
 - win rate: P's wins over the games that finished (a timeout is not a win; failed games are
   left out and listed), interval scipy's Wilson score interval at 95 %;
+- P's wins by kind (`outcomes.wins_by_kind`): its interceptions (capture, ball out, ball
+  stopped) and E's fouls (evader_foul), and the interception rate over the same games with its
+  Wilson interval;
 - identification accuracy (`measures`: after the first second, against the virtual action
   nearest E's true mean turn rate over the cycle the measurement shows): the mean over games of
   each game's fraction of correctly identified cycles, interval mean ± t(0.975, n-1) · s /
@@ -57,6 +60,18 @@ def mean_interval(values, confidence=0.95, low=0.0, high=1.0):
     return mean, max(low, mean - half), min(high, mean + half)
 
 
+def wins_by_kind_figures(names):
+    """P's wins among the outcome `names` of finished games by kind (`outcomes.wins_by_kind`):
+    {"interceptions", "interception_rate", "interception_low", "interception_high" (its Wilson
+    95 % interval), "evader_fouls"}; the rate NaN where no game finished."""
+    names = list(names)
+    caught, fouled = outcomes.wins_by_kind(names)
+    low, high = wilson(caught, len(names))
+    return {"interceptions": caught,
+            "interception_rate": caught / len(names) if names else math.nan,
+            "interception_low": low, "interception_high": high, "evader_fouls": fouled}
+
+
 def _sum(rows, key):
     values = [r[key] for r in rows if r[key] is not None]
     return (sum(values), len(values)) if values else (None, 0)
@@ -73,14 +88,15 @@ def aggregate(rows):
     ok = [r for r in rows if r["status"] == "ok"]
     wins = sum(r["pursuer_won"] for r in ok)
     low, high = wilson(wins, len(ok))
-    outcomes = {}
+    tally = {}
     for r in ok:
-        outcomes[r["outcome"]] = outcomes.get(r["outcome"], 0) + 1
+        tally[r["outcome"]] = tally.get(r["outcome"], 0) + 1
     accuracies = _game_fractions(ok, "ident_correct", "ident_cycles")
     accuracy, acc_low, acc_high = mean_interval(accuracies)
     figures = {"games": len(rows), "ok": len(ok), "failed": len(rows) - len(ok), "wins": wins,
                "win_rate": wins / len(ok) if ok else math.nan, "win_low": low,
-               "win_high": high, "outcomes": dict(sorted(outcomes.items())),
+               "win_high": high, **wins_by_kind_figures(r["outcome"] for r in ok),
+               "outcomes": dict(sorted(tally.items())),
                "ident_games": len(accuracies), "ident_accuracy": accuracy,
                "ident_low": acc_low, "ident_high": acc_high}
     for name, part, whole in (("ident_command_accuracy", "ident_command_correct", "ident_cycles"),
@@ -263,7 +279,9 @@ def markdown(study, summary, runs, code=None, libraries=None):
                          f"({run['games'] / seconds:.2f} games/s)")
     lines += ["", "![win rate](win_rate.png)", "", "![identification](identification.png)", "",
               "![filter](filter.png)", "", "## Cells", "",
-              "Win rate: P's wins over finished games, Wilson 95 % interval. Identification: "
+              "Win rate: P's wins over finished games, Wilson 95 % interval; P's wins split "
+              f"into its {outcomes.KINDS_TEXT}, the interception rate with its Wilson 95 % "
+              "interval. Identification: "
               "mean over games of the fraction of cycles after the first second whose observed "
               "virtual action is the one nearest E's true mean turn rate over the cycle the "
               "measurement shows, 95 % t interval; no contact: the same in the cycles without "
@@ -272,11 +290,12 @@ def markdown(study, summary, runs, code=None, libraries=None):
               "cycles (median game: the median of the games' own position RMSE); NEES: mean "
               f"over cycles (consistent: {measures.STATE_DIM}) and fraction inside the 95 % band.", "",
               "| noise level | filter | pursuer | " + ("evader | " if several else "")
-              + "k | start (rad) | games | wins | win rate "
-              "[95 %] | outcomes | identification [95 %] | no contact | E's command | "
+              + "k | start (rad) | games | wins | interceptions | E's fouls | win rate "
+              "[95 %] | interception rate [95 %] | outcomes | identification [95 %] | "
+              "no contact | E's command | "
               "command, no contact | RMSE pos (m) | "
               "median game | RMSE θ (rad) | RMSE v (m/s) | RMSE ω (rad/s) | NEES | in band |",
-              "|" + "---|" * (20 + several)]
+              "|" + "---|" * (23 + several)]
     for c in summary["cells"]:
         counts = " ".join(f"{c['outcomes'][o]}{outcomes.letter(o)}"
                           for o in outcomes.order(c["outcomes"]))
@@ -287,7 +306,10 @@ def markdown(study, summary, runs, code=None, libraries=None):
             f"| {level} | {c['filter']} | {c['pursuer']} | "
             + (f"{c['evader']} | " if several else "") +
             f"{'-' if c['horizon'] is None else c['horizon']} | {start} | {games} | "
-            f"{c['wins']} | {_pct(c['win_rate'], c['win_low'], c['win_high'])} | {counts} | "
+            f"{c['wins']} | {c['interceptions']} | {c['evader_fouls']} | "
+            f"{_pct(c['win_rate'], c['win_low'], c['win_high'])} | "
+            f"{_pct(c['interception_rate'], c['interception_low'], c['interception_high'])} | "
+            f"{counts} | "
             f"{_pct(c['ident_accuracy'], c['ident_low'], c['ident_high'])} | "
             f"{_pct(c['ident_free_accuracy'])} | {_pct(c['ident_command_accuracy'])} | "
             f"{_pct(c['ident_free_command_accuracy'])} | "
