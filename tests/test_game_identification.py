@@ -87,11 +87,8 @@ def test_identification_on_a_real_game():
           f"E's command {command_correct}/{cycles}")
 
 
-def test_the_identification_bound_example_ranks_vision_and_the_smoother():
-    """examples/identification_bound.py on one game per start angle: replayed on the games'
-    true poses, the IMM names more of E's actions with 2.5 mm vision than with the default
-    2 cm, on the same cycles; the whole-game smoother of the measured heading counts the same
-    cycles and names some but not all of them."""
+def _bound_example():
+    """examples/identification_bound.py as a module."""
     import importlib.util
     import pathlib
 
@@ -99,6 +96,15 @@ def test_the_identification_bound_example_ranks_vision_and_the_smoother():
     spec = importlib.util.spec_from_file_location("identification_bound", path)
     example = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(example)
+    return example
+
+
+def test_the_identification_bound_example_ranks_vision_and_the_smoother():
+    """examples/identification_bound.py on one game per start angle: replayed on the games'
+    true poses, the IMM names more of E's actions with 2.5 mm vision than with the default
+    2 cm, on the same cycles; the whole-game smoother of the measured heading counts the same
+    cycles and names some but not all of them."""
+    example = _bound_example()
     trajectories = example.play_games(1, seed=1)
     assert len(trajectories) == len(scenario.TABLE1_START_ANGLES_RAD)
     own = example.scored(trajectories, [t["observed_action"] for t in trajectories])
@@ -111,3 +117,32 @@ def test_the_identification_bound_example_ranks_vision_and_the_smoother():
     assert fine[1] > coarse[1], (coarse, fine)
     smoothed = example.scored(trajectories, example.smoothed_named(trajectories, 2, 10.0))
     assert smoothed[0] == own[0] and 0 < smoothed[1] < smoothed[0]
+
+
+# The smoother the example's sweep picks on its 500 games (constant turn rate, white noise
+# 10 rad^2 s^-3 on it): fixed here, so that a few games do not pick the luckiest of ten.
+BOUND_SMOOTHER = (2, 10.0)
+BOUND_TOLERANCE_PERCENT = 3.0
+
+
+def test_the_in_game_imm_identifies_within_3_points_of_the_whole_game_smoother():
+    """The in-game IMM names E's action within 3 percentage points of what the whole-game
+    smoother of the measured heading (`BOUND_SMOOTHER`) names from the same games' own
+    measurements, on the same contact-free cycles after 1 s: the causal filter is held at the
+    bound no filter of P's view beats, from either side.
+
+    15 games per Table 1 start angle (150 games, about 1,150 cycles; some 10 s) on the example's
+    seed 1 give the IMM 67.4 % and the smoother 69.2 %: 1.8 points apart. The few-games figure
+    is noisy: over study seeds 1 to 8 the gap at this size ran from -3.3 to +1.8 points (mean
+    -1.1, standard deviation 2.0; the example's 500 games on seed 1: -1.3), so the tolerance of
+    3 points is held on this fixed seed and guards the gap against a regression of a point or
+    two; it is not a statement that every 150 games keep within it."""
+    example = _bound_example()
+    trajectories = example.play_games(15, seed=1)
+    in_game = example.scored(trajectories, [np.asarray(t["observed_action"])
+                                            for t in trajectories])
+    smoothed = example.scored(trajectories, example.smoothed_named(trajectories,
+                                                                   *BOUND_SMOOTHER))
+    assert in_game[0] == smoothed[0] > 1000                 # the same cycles, enough of them
+    gap_percent = 100.0 * (in_game[1] - smoothed[1]) / in_game[0]
+    assert abs(gap_percent) <= BOUND_TOLERANCE_PERCENT, (in_game, smoothed, gap_percent)
