@@ -33,6 +33,8 @@ import numpy as np
 
 from pursuit_mj.game import referee
 
+# Pairs above which the samples are first screened for the players' reach.
+_SCREEN_PAIRS = 2_000
 CLEAR, CAPTURE, PURSUER_FAULT, STOPPED, EVADER_FAULT, PLAY_ON = range(6)
 KINDS = ("clear", "capture", "pursuer_fault", "stopped", "evader_fault", "play_on")
 # P's braking limit (m/s^2): measured, 1.5 m/s -> 0 in 0.37-0.38 s (a step command saturates
@@ -109,30 +111,57 @@ class Outcomes(typing.NamedTuple):
     end_y: np.ndarray
 
 
-def outcomes(rule, bodies, p, e):
+def outcomes(rule, bodies, p, e, examine=None):
     """The Outcomes of every pair of P's paths p (`PursuerSteps`) and E's paths e
-    (`EvaderSteps`), bodies the `contact.Bodies`; vectorized over pairs and samples. Only
-    samples with the centres within the bodies' reach are measured."""
+    (`EvaderSteps`), bodies the `contact.Bodies`; vectorized over pairs and samples. examine:
+    an (A, E) mask of the pairs that may meet in the step (None: all); the others are CLEAR.
+    Only samples with the centres within the bodies' reach are measured."""
     count_p, samples = p.x.shape
     count_e = e.x.shape[0]
-    dx = p.x[:, None, :] - e.x[None, :, :]                     # (A, E, S): P from E
-    dy = p.y[:, None, :] - e.y[None, :, :]
-    near = np.flatnonzero(np.hypot(dx, dy) <= bodies.reach_m)  # (pair, sample) order
-    pair, sample = np.divmod(near, samples)
-    a_at, e_at = pair // count_e, pair % count_e
-    depth, inside = bodies.sampled(dx.ravel()[near], dy.ravel()[near], p.cos[a_at, sample],
-                                   p.sin[a_at, sample], e.cos[e_at, sample], e.sin[e_at, sample])
-    pairs = count_p * count_e
-    first_capture = _first(pair, sample, inside, pairs, samples)
-    first_contact = _first(pair, sample, depth > 0.0, pairs, samples)
-    kind = np.where(first_capture < np.minimum(first_contact + 1, samples), CAPTURE, CLEAR)
+    listed = np.arange(count_p * count_e) if examine is None else np.flatnonzero(examine)
+    kind = np.full(count_p * count_e, CLEAR)
     end_x = np.repeat(p.x[:, -1], count_e)
     end_y = np.repeat(p.y[:, -1], count_e)
-    hit = np.flatnonzero((first_contact < first_capture) & (first_contact < samples))
-    if hit.size:
-        _contacts(rule, bodies, p, e, hit, first_contact[hit], kind, end_x, end_y)
+    if listed.size > _SCREEN_PAIRS:
+        listed = _screened(p, e, listed, bodies.reach_m)
+    if listed.size:
+        a_listed, e_listed = np.divmod(listed, count_e)
+        dx = p.x[a_listed] - e.x[e_listed]                     # (pairs, S): P from E
+        dy = p.y[a_listed] - e.y[e_listed]
+        near = np.flatnonzero(np.hypot(dx, dy) <= bodies.reach_m)  # (pair, sample) order
+        row, sample = np.divmod(near, samples)
+        a_at, e_at = a_listed[row], e_listed[row]
+        depth, inside = bodies.sampled(dx.ravel()[near], dy.ravel()[near], p.cos[a_at, sample],
+                                       p.sin[a_at, sample], e.cos[e_at, sample],
+                                       e.sin[e_at, sample])
+        first_capture = _first(row, sample, inside, listed.size, samples)
+        first_contact = _first(row, sample, depth > 0.0, listed.size, samples)
+        kind[listed] = np.where(first_capture < np.minimum(first_contact + 1, samples),
+                                CAPTURE, CLEAR)
+        hit = np.flatnonzero((first_contact < first_capture) & (first_contact < samples))
+        if hit.size:
+            _contacts(rule, bodies, p, e, listed[hit], first_contact[hit], kind, end_x, end_y)
     shape = (count_p, count_e)
     return Outcomes(kind.reshape(shape), end_x.reshape(shape), end_y.reshape(shape))
+
+
+def _screened(p, e, listed, reach_m):
+    """The pairs of listed whose centres may come within reach_m at a sample: the distance is
+    measured at every third sample (and the last), and a sample lies one interval from one of
+    those, over which the centres' distance changes by at most P's longest chord between two
+    samples plus E's."""
+    count_e, samples = e.x.shape
+    checked = np.unique(np.r_[np.arange(0, samples, 3), samples - 1])
+    a_listed, e_listed = np.divmod(listed, count_e)
+    gap = np.hypot(p.x[a_listed][:, checked] - e.x[e_listed][:, checked],
+                   p.y[a_listed][:, checked] - e.y[e_listed][:, checked]).min(axis=1)
+    slack_m = _longest_chord(p.x, p.y) + _longest_chord(e.x, e.y)
+    return listed[gap <= reach_m + slack_m]
+
+
+def _longest_chord(x, y):
+    """The longest distance between two successive samples of any path (m)."""
+    return float(np.hypot(np.diff(x, axis=1), np.diff(y, axis=1)).max()) if x.shape[1] > 1 else 0.0
 
 
 def _first(pair, sample, flag, pairs, samples):

@@ -436,14 +436,19 @@ class LegalPlanner(planner.PlannerBase):
             evader_step = search.evader_paths[depth]
             targets = self._targets(evader_step.ends())
             p_paths = self._children(prefixes, depth)
-            outcomes = braking.outcomes(self.brake_rule, self.bodies,
-                                        self._pursuer_steps(p_paths, prefixes, depth),
-                                        _evader_steps(evader_step, self.evader_speed_mps))
+            p_steps = self._pursuer_steps(p_paths, prefixes, depth)
             branch = self._branch(search, depth)
+            examine = before = None
             if ended is not None:       # an event at an earlier depth stands
                 before = braking.Outcomes(*(children_of(a, n, branch) for a in ended))
-                keep_before = before.kind != braking.CLEAR
-                outcomes = braking.Outcomes(*(np.where(keep_before, b, o)
+                examine = (before.kind == braking.CLEAR) & self._may_meet(
+                    p_steps, search.evader_paths[depth - 1].ends(), branch)
+            outcomes = braking.outcomes(self.brake_rule, self.bodies, p_steps,
+                                        _evader_steps(evader_step, self.evader_speed_mps),
+                                        examine)
+            if before is not None:
+                settled = before.kind != braking.CLEAR
+                outcomes = braking.Outcomes(*(np.where(settled, b, o)
                                               for b, o in zip(before, outcomes)))
             payoffs = self._brake_payoffs(outcomes, targets, search.goal)
             if aggregate == "minimax" and path_sums is not None:
@@ -475,6 +480,16 @@ class LegalPlanner(planner.PlannerBase):
         return braking.PursuerSteps(p_paths.x, p_paths.y, p_paths.cos, p_paths.sin,
                                     p_paths.speed_mps, p_paths.run_m, start_x, start_y,
                                     start_speed)
+
+    def _may_meet(self, p_steps, evader_starts, branch):
+        """(P paths, E sequences): whether the pair's players start the step close enough to
+        touch or capture in it, at their top speeds; E's sequences start at evader_starts
+        (each one's branch children in a row)."""
+        ex = np.repeat(evader_starts.x, branch)
+        ey = np.repeat(evader_starts.y, branch)
+        gap = np.hypot(p_steps.start_x[:, None] - ex[None, :],
+                       p_steps.start_y[:, None] - ey[None, :])
+        return gap <= self._reach_m + (self.speeds_mps.max() + self.evader_speed_mps) * self.step_s
 
     def _branch(self, search, depth):
         """How many children each E sequence of the depth before has at depth."""
