@@ -307,7 +307,8 @@ def _league(args):
 
     config = league.LeagueConfig(
         pursuers=args.pursuers, evaders=args.evaders, games=args.games, angles=args.angles,
-        random_chains=args.random_chains, legal=args.legal, contact=args.contact,
+        random_chains=args.random_chains, legal=args.legal,
+        legal_prediction=args.legal_prediction, contact=args.contact,
         seed=args.seed, horizon=args.horizon)
     result = league.run(config, args.out, workers=args.workers, backend=args.backend,
                         address=args.address, force=args.force, progress=args.progress)
@@ -355,6 +356,11 @@ def _league_arguments(commands):
                         default=defaults["legal"].default,
                         help="the predictive pursuers' legal form (the default; --no-legal: the "
                              "paper's)")
+    parser.add_argument("--legal-prediction", choices=("brake", "hold"),
+                        default=defaults["legal_prediction"].default,
+                        help="what the legal form predicts of the bodies: the brake rule, or "
+                             "each action held for the step (docs/scenario.md, The legal "
+                             "pursuer)")
     parser.add_argument("--contact", choices=referee.CONTACT_RULES, default=None,
                         help="the body-contact rule (default: the task's, foul)")
     parser.add_argument("--horizon", type=_horizon, default=1, help="prediction steps k (1-4)")
@@ -418,8 +424,8 @@ def _build():
                         help="the body-contact rule (docs/scenario.md, Body contact; default: "
                              "the task's, foul)")
     table1.add_argument("--legal", action="store_true",
-                        help="the predictive pursuers' legal form (speeds x turn rates and a "
-                             "contact term; docs/scenario.md, The legal pursuer); default: the "
+                        help="the predictive pursuers' legal form (speeds x turn rates and the "
+                             "brake rule; docs/scenario.md, The legal pursuer); default: the "
                              "paper's form")
     table1.add_argument("--seed", type=int, default=0, help="the seed every game's seed comes from")
     table1.add_argument("--out", default="results/table1", metavar="DIR",

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from estimation import noise
-from pursuit_mj import evaders
+from pursuit_mj import evaders, pursuers
 from pursuit_mj.evaders.body_aware import BodyAwareEvader
 from pursuit_mj.evaders.rule_based import RuleBasedEvader
 from pursuit_mj.game import play, suite
@@ -184,6 +184,8 @@ def test_it_plays_the_rules_where_they_are_safe_and_draws_nothing():
     ({"evader_acceleration_mps2": 0.0}, "evader_acceleration_mps2"),
     ({"pursuer_max_omega_rad_s": -1.0}, "pursuer_max_omega_rad_s"),
     ({"steer_gain": -1.0}, "steer_gain"),
+    ({"give_way_s": 0.0}, "give_way_s"), ({"give_way_s": math.nan}, "give_way_s"),
+    ({"fault_margin_mps": -0.1}, "fault_margin_mps"),
 ])
 def test_bad_arguments_are_refused_by_name(kwargs, word):
     with pytest.raises(ValueError, match=word):
@@ -193,3 +195,22 @@ def test_bad_arguments_are_refused_by_name(kwargs, word):
 def test_a_look_ahead_of_zero_says_what_is_allowed():
     with pytest.raises(ValueError, match=r"horizon_s must be a finite number > 0"):
         BodyAwareEvader(horizon_s=0.0)
+
+
+def test_it_does_not_give_way_for_ever_to_a_p_that_chases_it():
+    """Against the legal self-adaptive pursuer that predicts E at its estimated speed, a P
+    close behind E leaves nothing clear of every future of P: an E that gave way for as long
+    as that lasts (give_way_s of 60 s) lets the clock run out, the default (1 s) goes on where a
+    contact could only be P's fault, and no game ends in a timeout or E's foul."""
+    def outcomes(**kwargs):
+        found = []
+        for g in range(1, 5):
+            pursuer = pursuers.make("self_adaptive", legal=True, evader_speed="estimated")
+            env = suite.load("intercept", "dribble", task_kwargs={
+                "start_angle": 0.1, "random": 2026122100 + g,
+                "evader": BodyAwareEvader(**kwargs)})
+            found.append(play.run_game(env, pursuer).outcome)
+        return found
+
+    assert "timeout" in outcomes(give_way_s=60.0)
+    assert not {"timeout", "evader_foul"} & set(outcomes())

@@ -37,10 +37,10 @@ def _closing(velocity, frm, to):
     return (velocity[0] * dx + velocity[1] * dy) / math.hypot(dx, dy)
 
 
-def loop_outcome(p_pose, e_pose, v0, v, omega, omega_e, margin=0.1, h=0.1, n=10):
+def loop_outcome(p_pose, e_pose, v0, v, omega, omega_e, margin=0.1, h=0.1, n=10, e_speed=1.5):
     """(kind, P's end pose) of one pair by the brake rule, one sample at a time."""
     front = robot.default_geometry("evader").front_face_m
-    ps, es = p_path(p_pose, v0, v, omega), e_path(e_pose, 1.5, omega_e)
+    ps, es = p_path(p_pose, v0, v, omega), e_path(e_pose, e_speed, omega_e)
     for i, (p, e) in enumerate(zip(ps, es)):
         if _in_zone(p, e, front):
             return "capture", p
@@ -55,19 +55,19 @@ def loop_outcome(p_pose, e_pose, v0, v, omega, omega_e, margin=0.1, h=0.1, n=10)
             if _in_zone(last, e, front):
                 return "capture", last
             if _depth(last, e) > 0.0:
-                e_close = _closing((1.5 * math.cos(e[2]), 1.5 * math.sin(e[2])), e, last)
+                e_close = _closing((e_speed * math.cos(e[2]), e_speed * math.sin(e[2])), e, last)
                 return ("evader_fault" if e_close > margin else "stopped"), last
         return "stopped", last
     p, e, s = ps[i], es[i], speed((i + 1) * h, v0, v)
     p_close = _closing((s * math.cos(p[2]), s * math.sin(p[2])), p, e)
-    e_close = _closing((1.5 * math.cos(e[2]), 1.5 * math.sin(e[2])), e, p)
+    e_close = _closing((e_speed * math.cos(e[2]), e_speed * math.sin(e[2])), e, p)
     if p_close > e_close + margin:
         return "pursuer_fault", last
     return ("evader_fault" if e_close > p_close + margin else "play_on"), last
 
 
-def loop_values(p_pose, e_pose, v0, probabilities):
-    """V of P's 33 actions at k = 1 by the brake rule, and the kinds seen."""
+def loop_values(p_pose, e_pose, v0, probabilities, e_speed=1.5):
+    """V of P's 33 actions at k = 1 by the brake rule (E at e_speed m/s), and the kinds seen."""
     geometry = robot.default_geometry("evader")
     front, offset = geometry.front_face_m, geometry.dribbler_offset_m
     speeds, omegas = legal.action_table()
@@ -76,9 +76,9 @@ def loop_values(p_pose, e_pose, v0, probabilities):
         value = 0.0
         for j, omega_e in enumerate(scenario.EVADER_VIRTUAL_ACTIONS_RAD_S):
             kind, (px, py, *_) = loop_outcome(p_pose, e_pose, v0, speeds[a], omegas[a],
-                                              float(omega_e))
+                                              float(omega_e), e_speed=e_speed)
             kinds.add(kind)
-            ex, ey, et = e_path(e_pose, 1.5, float(omega_e))[-1]
+            ex, ey, et = e_path(e_pose, e_speed, float(omega_e))[-1]
             d1 = features.d1_intercept(px, py, ex, ey, et, front)
             d2 = features.d2_shooting_line(px, py, ex + offset * math.cos(et),
                                            ey + offset * math.sin(et))
@@ -108,6 +108,29 @@ def test_k1_values_equal_a_plain_loop_with_the_brake_rule(p_pose, e_pose, v0):
                                      np.tile(probabilities, (108, 1)), pursuer_speed_mps=v0)
     expected, _ = loop_values(p_pose, e_pose, v0, probabilities)
     np.testing.assert_allclose(values, expected, rtol=0, atol=TOLERANCE)
+
+
+@pytest.mark.parametrize("given, used", [(0.6, 0.6), (0.0, 0.0), (3.0, 1.5), (-0.4, 0.0)])
+def test_e_predicted_at_its_estimated_speed_equals_the_plain_loop_at_that_speed(given, used):
+    p_pose, e_pose, v0 = STATES[0]
+    probabilities = np.full(11, 1 / 11)
+    values = legal.LegalPlanner(1).sequence_values(np.array(p_pose), np.array(e_pose),
+                                                   pursuer_speed_mps=v0, evader_speed_mps=given)
+    expected, _ = loop_values(p_pose, e_pose, v0, probabilities, e_speed=used)
+    np.testing.assert_allclose(values, expected, rtol=0, atol=TOLERANCE)
+
+
+def test_the_pursuer_passes_es_estimated_speed_only_where_asked():
+    estimated = pursuers.make("equal_preference", legal=True, evader_speed="estimated", **FAST)
+    constant = pursuers.make("equal_preference", legal=True, **FAST)
+    env = intercept.dribble(start_angle=0.4, random=0)
+    for pursuer in (estimated, constant):
+        run_game(env, pursuer)
+    assert "evader_speed_mps" in estimated._own and "evader_speed_mps" not in constant._own
+    with pytest.raises(ValueError, match=r"evader_speed must be one of 'constant', 'estimated'"):
+        pursuers.make("self_adaptive", legal=True, evader_speed="fast")
+    with pytest.raises(ValueError, match="evader_speed='estimated' is an option of the legal"):
+        pursuers.make("self_adaptive", evader_speed="estimated")
 
 
 def test_the_plain_loop_states_see_every_kind_of_outcome():

@@ -266,14 +266,15 @@ def test_train_evader_help_shows_the_defaults(capsys):
 def test_the_shipped_evader_at_least_halves_the_win_rate_of_the_pursuer_it_trained_against(
         tmp_path):
     """The shipped weights against the opponent they were trained on (the legal
-    equal_preference, default foul rules), on held-out `random` starts that training never used
-    (a small sample of the league's, README): P's win rate against the learned evader is at most
-    half of its win rate against the rule-based one, and the two Wilson intervals are apart."""
+    equal_preference in its held form, default foul rules), on held-out `random` starts that
+    training never used (a small sample of the league's, README): P's win rate against the
+    learned evader is at most half of its win rate against the rule-based one, and the two
+    Wilson intervals are apart."""
     from pursuit_mj.experiments import league
 
     config = league.LeagueConfig(pursuers=("equal_preference",),
                                  evaders=("rule_based", "learned"), games=40, angles=(),
-                                 random_chains=4)
+                                 random_chains=4, legal_prediction="hold")
     summary = league.run(config, tmp_path, workers=2, progress=False).summary
     cells = {c["evader"]: c for c in summary["starts"]["held_out"]["cells"]}
     rule, learned_ = cells["rule_based"], cells["learned"]

@@ -31,6 +31,12 @@ side of the goal's centre, or where E faces it already, the rules' side). Where 
 it stops (speed 0, no turn): a stopped E closes on nothing, so a contact that P then makes is
 P's. Nothing is drawn at random.
 
+A P that chases E closely leaves no candidate clear of every future of P, and an E that gave
+way for ever would let the clock run out. So E gives way clear of P for at most `give_way_s`
+(1 s); then, and wherever nothing clear is left, it also takes commands whose only contacts
+would be P's fault, as the referee judges one (P closing on E faster than E on P, by more than
+`fault_margin_mps`): the rules' command, then going round, then giving way.
+
 The habit a learner could exploit: E never closes on P's body and never takes the ball near a
 line, so it cannot be made to foul, but it can be kept out. A P that parks in the goal's mouth
 keeps E's shot blocked (rule 1 wants 0.3 m of clearance), and E, which will not push past,
@@ -43,7 +49,7 @@ import numpy as np
 
 from pursuit_mj.evaders import steering
 from pursuit_mj.evaders.rule_based import RuleBasedEvader
-from pursuit_mj.game import scenario
+from pursuit_mj.game import referee, scenario
 from pursuit_mj.game.game_state import EvaderCommand
 from pursuit_mj.world import footprint, robot
 
@@ -64,17 +70,23 @@ class BodyAwareEvader:
     horizon_s: how far ahead E looks (s); sample_s: how often along it (s); gap_m: the
     clearance E keeps from P's footprint (m); pursuer_braking_mps2: how hard P may brake;
     evader_acceleration_mps2: how fast E's own speed changes; pursuer_max_omega_rad_s: how
-    fast P may turn toward E; rule_kwargs: RuleBasedEvader's thresholds (its speed_mps is E's
+    fast P may turn toward E; fault_margin_mps: the referee's (a contact is P's fault where P
+    closes faster than E by more than this); give_way_s: how long E gives way clear of P before
+    it goes on where a contact could only be P's fault (s); rule_kwargs: RuleBasedEvader's thresholds (its speed_mps is E's
     full speed, its edge_margin_m the ball's margin from the lines)."""
 
     def __init__(self, horizon_s=1.0, sample_s=0.1, gap_m=0.05,
                  pursuer_braking_mps2=_ACCELERATION_MPS2,
                  evader_acceleration_mps2=_ACCELERATION_MPS2,
-                 pursuer_max_omega_rad_s=scenario.PURSUER_MAX_OMEGA_RAD_S, **rule_kwargs):
+                 pursuer_max_omega_rad_s=scenario.PURSUER_MAX_OMEGA_RAD_S,
+                 fault_margin_mps=referee.FOUL_DEFAULTS["fault_margin_mps"], give_way_s=1.0,
+                 **rule_kwargs):
         _check_positive(horizon_s=horizon_s, pursuer_braking_mps2=pursuer_braking_mps2,
+                        give_way_s=give_way_s,
                         evader_acceleration_mps2=evader_acceleration_mps2)
         steering.check_gains("BodyAwareEvader", sample_s=sample_s, gap_m=gap_m,
-                             pursuer_max_omega_rad_s=pursuer_max_omega_rad_s)
+                             pursuer_max_omega_rad_s=pursuer_max_omega_rad_s,
+                             fault_margin_mps=fault_margin_mps)
         if not (0.0 < sample_s <= horizon_s):
             raise ValueError(f"BodyAwareEvader: sample_s must be > 0 and at most horizon_s "
                              f"({horizon_s!r} s), got {sample_s!r}")
@@ -83,6 +95,8 @@ class BodyAwareEvader:
         self.pursuer_braking_mps2 = float(pursuer_braking_mps2)
         self.evader_acceleration_mps2 = float(evader_acceleration_mps2)
         self.pursuer_max_omega_rad_s = float(pursuer_max_omega_rad_s)
+        self.fault_margin_mps = float(fault_margin_mps)
+        self.give_way_s = float(give_way_s)
         self._times_s = np.arange(1, int(self.horizon_s / self.sample_s + 1e-9) + 1) * self.sample_s
         own = footprint.footprint("evader")
         self._evader_footprint = footprint.Footprint(own.half_length_m + self.gap_m,
@@ -93,6 +107,7 @@ class BodyAwareEvader:
         self.yielded = False
         self.last_choice = None
         self._turn_sign = 0.0      # the side E gives way to while it does: +1 left, -1 right
+        self._giving_way_since = None   # the game time E started to give way (s)
 
     def reset(self, random_state):
         """Nothing to draw: the rules and the check are deterministic."""
@@ -100,6 +115,7 @@ class BodyAwareEvader:
         self.yielded = False
         self.last_choice = None
         self._turn_sign = 0.0
+        self._giving_way_since = None
 
     @property
     def last_rule(self):
@@ -110,24 +126,38 @@ class BodyAwareEvader:
         command = self.rules(state)
         self.yielded, self.last_choice = False, "rules"
         if command.shoot:
-            self._turn_sign = 0.0
+            self._stop_giving_way("rules")
             return command
         speeds, omegas, kinds = self._candidates(command)
-        safe = self._safe(state, speeds, omegas)
-        if safe[0]:
-            self._turn_sign = 0.0
+        clear, not_at_fault = self._safe(state, speeds, omegas)
+        if clear[0]:
+            self._stop_giving_way("rules")
             return command
         self.yielded = True
         end_x, end_y, _ = self._evader_paths(state.evader, speeds, omegas)
         gx, gy = scenario.GOAL_CENTRE_XY_M
-        # Going round: the end point nearest the goal's centre, full speed before half.
+        # Going round: the end point nearest the goal's centre, full speed before half; clear
+        # of P if it can, else where a contact could only be P's fault (E does not stand and
+        # wait for a P that chases it).
         to_goal_m = np.hypot(gx - end_x[:, -1], gy - end_y[:, -1])
-        for kind in ("full", "half"):
-            pick = safe & (kinds == kind)
-            if pick.any():
-                self._turn_sign, self.last_choice = 0.0, "go_round"
-                return self._command(speeds, omegas, np.where(pick, to_goal_m, np.inf))
+        patient = (self._giving_way_since is None
+                   or state.time - self._giving_way_since < self.give_way_s - 1e-9)
+        for safe in (clear, not_at_fault):
+            if safe is not_at_fault:
+                if patient and (clear & (kinds == "give_way")).any():
+                    break                       # give way clear of P a while first
+                if safe[0]:
+                    self._stop_giving_way("rules")
+                    return command
+            for kind in ("full", "half"):
+                pick = safe & (kinds == kind)
+                if pick.any():
+                    self._stop_giving_way("go_round")
+                    return self._command(speeds, omegas, np.where(pick, to_goal_m, np.inf))
+        safe = clear if (clear & (kinds == "give_way")).any() else not_at_fault
         give = safe & (kinds == "give_way")
+        if self._giving_way_since is None:
+            self._giving_way_since = state.time
         if give.any():
             # One side for as long as E gives way: the rules' sides flip as E turns (avoid,
             # then dribble back into P), and a turn that flips every cycle gets nowhere.
@@ -138,6 +168,9 @@ class BodyAwareEvader:
             return self._command(speeds, omegas, np.where(give, np.abs(omegas - wanted), np.inf))
         self.last_choice = "stop"
         return EvaderCommand(0.0, 0.0)
+
+    def _stop_giving_way(self, choice):
+        self._turn_sign, self._giving_way_since, self.last_choice = 0.0, None, choice
 
     @staticmethod
     def _command(speeds, omegas, score):
@@ -162,15 +195,21 @@ class BodyAwareEvader:
     def _evader_paths(self, e, speeds_mps, omegas_rad_s):
         """E's predicted (x, y, theta), each (candidates, samples), for each command: its speed
         ramping from e.v at E's acceleration, its turn rate at once."""
+        return self._evader_motion(e, speeds_mps, omegas_rad_s)[:3]
+
+    def _evader_motion(self, e, speeds_mps, omegas_rad_s):
+        """`_evader_paths` and E's speed over each interval (m/s), each (candidates, samples)."""
         interval_mps = _ramped_speeds(e.v, speeds_mps[:, None], self.evader_acceleration_mps2,
                                       self._times_s)
         omegas = np.broadcast_to(omegas_rad_s[:, None], interval_mps.shape)
-        return _chained_arcs(e.x, e.y, e.theta, interval_mps, omegas, self._times_s)
+        return (*_chained_arcs(e.x, e.y, e.theta, interval_mps, omegas, self._times_s),
+                interval_mps)
 
     def _pursuer_paths(self, p, e):
-        """P's predicted (x, y, theta), each (futures, samples): holding its motion, braking
-        to a stop along its arc, standing, and turning toward E's centre now at its full turn
-        rate (then straight on) at its present speed."""
+        """P's predicted (x, y, theta) and speed over each interval (m/s), each (futures,
+        samples): holding its motion, braking to a stop along its arc, standing, and turning
+        toward E's centre now at its full turn rate (then straight on) at its present
+        speed."""
         t = self._times_s
         hold_mps = np.full(t.shape, p.v)
         brake_mps = _ramped_speeds(p.v, 0.0, self.pursuer_braking_mps2, t)
@@ -185,15 +224,19 @@ class BodyAwareEvader:
         speeds = np.stack([hold_mps, brake_mps, np.zeros(t.shape), hold_mps])
         omegas = np.stack([np.full(t.shape, p.omega), brake_omega, np.zeros(t.shape),
                            chase_omega])
-        return _chained_arcs(p.x, p.y, p.theta, speeds, omegas, t)
+        return (*_chained_arcs(p.x, p.y, p.theta, speeds, omegas, t), speeds)
 
     def _safe(self, state, speeds, omegas):
-        """Whether each candidate keeps E's grown footprint from overlapping P's more than it
-        does now, at every sample, against every future of P (bool array, one per
-        candidate)."""
+        """(clear, not_at_fault), bool arrays with one entry per candidate, each with the ball
+        kept in: clear where E's grown footprint overlaps P's, against every future of P and at
+        every sample, no more than it does now (or than P's own motion would bring onto E left
+        where it stands); not_at_fault where, against every future, the first sample beyond
+        that has P closing faster than E by more than fault_margin_mps (each one's velocity
+        toward the other's centre, as the referee compares them): a contact P drives into,
+        P's fault."""
         e, p = state.evader, state.pursuer
-        ex, ey, et = self._evader_paths(e, speeds, omegas)          # (C, S)
-        px, py, pt = self._pursuer_paths(p, e)                        # (F, S)
+        ex, ey, et, ev = self._evader_motion(e, speeds, omegas)      # (C, S)
+        px, py, pt, pv = self._pursuer_paths(p, e)                    # (F, S)
         depth = footprint.overlap_depth(px[None] - ex[:, None], py[None] - ey[:, None],
                                         et[:, None], pt[None], self._evader_footprint,
                                         self._pursuer_footprint)    # (C, F, S)
@@ -204,11 +247,22 @@ class BodyAwareEvader:
         brought = footprint.overlap_depth(px - e.x, py - e.y, e.theta, pt,
                                           self._evader_footprint, self._pursuer_footprint)
         allowed = np.maximum(now, brought) + _DEPTH_TOLERANCE_M
-        clear = np.all(depth <= allowed[None], axis=(1, 2))
+        touching = depth > allowed[None]                              # (C, F, S)
+        first = touching.argmax(axis=2)                               # the first such sample
+        c, f = np.indices(first.shape)
+        # Closing speeds at that sample: E's velocity toward P's centre, and P's toward E's.
+        dx = px[f, first] - ex[c, first]
+        dy = py[f, first] - ey[c, first]
+        norm = np.maximum(np.hypot(dx, dy), _DEPTH_TOLERANCE_M)
+        e_closing = ev[c, first] * (np.cos(et[c, first]) * dx + np.sin(et[c, first]) * dy) / norm
+        p_closing = -pv[f, first] * (np.cos(pt[f, first]) * dx + np.sin(pt[f, first]) * dy) / norm
+        p_fault = p_closing > e_closing + self.fault_margin_mps
+        apart = ~touching.any(axis=2)                                 # (C, F)
+        clear, not_at_fault = np.all(apart, axis=1), np.all(apart | p_fault, axis=1)
         # The ball kept in: no closer to a line than the rules' edge margin, or than now.
         keep_m = min(self._ball_margin_m(e.x, e.y, e.theta), self.rules.edge_margin_m)
         inside = np.all(self._ball_margin_m(ex, ey, et) >= keep_m - _DEPTH_TOLERANCE_M, axis=1)
-        return clear & inside
+        return clear & inside, not_at_fault & inside
 
     def _ball_margin_m(self, x, y, theta):
         """How far (m) a ball at E's dribbler lies inside the field for E at (x, y, theta),

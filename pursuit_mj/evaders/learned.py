@@ -34,7 +34,9 @@ numpy. The inputs come from the true state, as the rule-based evader's rules do:
 The weights file is an .npz readable by numpy alone (`numpy.load(path, allow_pickle=False)`):
 w1 (16, 17), b1 (16,), w2 (2, 16), b2 (2,) as float64, and two JSON texts as 0-d string arrays:
 `training` (the configuration that trained them, with what it was: a short run or the full one)
-and `versions` (the libraries and Python that made them).
+and `versions` (the libraries and Python that made them). The shipped weights were trained
+against the legal equal_preference in its held form (`legal_prediction="hold"`, the legal form
+before the brake rule); their `training` text says "the legal equal_preference".
 """
 
 import importlib.resources

@@ -62,7 +62,8 @@ RATE_TABLES = (("win_rate", "win_low", "win_high",
 
 @dataclasses.dataclass(frozen=True)
 class LeagueConfig:
-    """A league (the module's text). legal: the predictive pursuers in their legal form;
+    """A league (the module's text). legal: the predictive pursuers in their legal form, with
+    legal_prediction "brake" (the default) or "hold" (docs/scenario.md, The legal pursuer);
     contact: the task's contact rule (None: the task's default, foul)."""
 
     pursuers: tuple = PAIRED
@@ -73,6 +74,7 @@ class LeagueConfig:
     # minutes at the 31 games/s two workers played a 6 x 6 league at (measured).
     random_chains: int = 5
     legal: bool = True
+    legal_prediction: str = "brake"
     contact: str = None
     seed: int = 0
     horizon: int = 1
@@ -80,6 +82,7 @@ class LeagueConfig:
     def __post_init__(self):
         from pursuit_mj import evaders, pursuers
         from pursuit_mj.game import referee
+        from pursuit_mj.pursuers import legal as legal_mod
 
         object.__setattr__(self, "pursuers", tuple(self.pursuers))
         object.__setattr__(self, "evaders", tuple(self.evaders))
@@ -107,6 +110,9 @@ class LeagueConfig:
         if self.contact is not None and self.contact not in referee.CONTACT_RULES:
             raise ValueError(f"--contact {self.contact!r}: choose one of "
                              f"{', '.join(referee.CONTACT_RULES)}")
+        if self.legal_prediction not in legal_mod.PREDICTIONS:
+            raise ValueError(f"--legal-prediction {self.legal_prediction!r}: choose one of "
+                             f"{', '.join(legal_mod.PREDICTIONS)}")
         for name in self.evaders:      # a missing weights file is named before anything plays
             study_config.check_evader_kwargs(name, {})
 
@@ -115,8 +121,9 @@ class LeagueConfig:
 
         if not self.legal:
             return ()
-        return tuple((name, (("legal", True),)) for name in self.pursuers
-                     if name in pursuers.PREDICTIVE)
+        legal = (("legal", True),) + ((("legal_prediction", self.legal_prediction),)
+                                      if self.legal_prediction != "brake" else ())
+        return tuple((name, legal) for name in self.pursuers if name in pursuers.PREDICTIVE)
 
     def studies(self):
         """{start set: the study that plays it} (a start set without starts is left out)."""

@@ -52,6 +52,9 @@ SPEEDS_MPS = scenario.LEGAL_PURSUER_SPEEDS_MPS
 ACCELERATION_MPS2 = braking.BRAKING_MPS2
 # What the legal prediction does with P's and E's bodies (module docstring).
 PREDICTIONS = ("brake", "hold")
+# The speed E's virtual actions are predicted at in the legal form: E's top speed (the paper's
+# constant one) or the speed P's filter estimates (clipped to [0, top]).
+EVADER_SPEEDS = ("constant", "estimated")
 SAMPLE_S = scenario.LEGAL_CONTACT_SAMPLE_S
 # Chosen once on the `random` task (seeds 5000-5199, foul rules, k = 1), never on Table 1: of
 # 0, 0.5, 1, 2, 4 and 8 the weight with the most wins of the two legal pursuers' 400 games,
@@ -77,6 +80,15 @@ def check_contact_weight(weight):
     naming it."""
     return braking.check_non_negative("contact_weight", weight, meaning=" (the weight of the "
                                       "contact feature, per metre of overlap)")
+
+
+def check_evader_speed(evader_speed):
+    """Returns evader_speed if it is one of EVADER_SPEEDS, else raises ValueError naming it."""
+    if not isinstance(evader_speed, str) or evader_speed not in EVADER_SPEEDS:
+        raise ValueError(f"evader_speed must be one of {', '.join(map(repr, EVADER_SPEEDS))} "
+                         f"(E's virtual actions at E's top speed, or at the speed P's filter "
+                         f"estimates), got {evader_speed!r}")
+    return evader_speed
 
 
 def check_prediction(prediction_name):
@@ -227,13 +239,29 @@ class LegalPlanner(planner.PlannerBase):
         starts at speed_mps, per action."""
         return self._step_samples(float(speed_mps)).stacked()
 
-    def _evader_paths(self, start, evader_first_omega=None):
+    def _evader_speed(self, evader_speed_mps):
+        """The speed E's virtual actions are predicted at (m/s): E's top speed where
+        evader_speed_mps is None, else that estimate within [0, E's top speed]."""
+        if evader_speed_mps is None:
+            return self.evader_speed_mps
+        return min(max(float(evader_speed_mps), 0.0), self.evader_speed_mps)
+
+    def _evader_local(self, speed_mps):
+        """E's local samples of one step, every virtual action, at speed_mps."""
+        if speed_mps == self.evader_speed_mps:
+            return self._e_local
+        return Paths(*prediction_mod.unicycle(0.0, 0.0, 0.0, speed_mps,
+                                              self.evader_actions_rad_s[:, None],
+                                              self._times_s[None, :]))
+
+    def _evader_paths(self, start, evader_first_omega=None, speed_mps=None):
         """Per depth: E's samples, a Paths of (N_d, S) arrays, of every E sequence from E's
-        pose `start` (a Paths without samples), E's first action known where
-        evader_first_omega is given."""
-        local = [self._e_local] * self.horizon
+        pose `start` (a Paths without samples) at speed_mps (None: E's top speed), E's first
+        action known where evader_first_omega is given."""
+        speed_mps = self.evader_speed_mps if speed_mps is None else speed_mps
+        local = [self._evader_local(speed_mps)] * self.horizon
         if evader_first_omega is not None:
-            first = prediction_mod.unicycle(0.0, 0.0, 0.0, self.evader_speed_mps,
+            first = prediction_mod.unicycle(0.0, 0.0, 0.0, speed_mps,
                                         float(evader_first_omega), self._times_s[None, :])
             local = [Paths(*first)] + local[1:]
         out, parents = [], start
@@ -246,30 +274,34 @@ class LegalPlanner(planner.PlannerBase):
     # Public ----------------------------------------------------------------------------------
 
     def plan(self, pursuer_pose, evader_pose, probabilities=None, evader_first_omega=None,
-             aggregate="expected", situation=None, pursuer_speed_mps=scenario.PURSUER_SPEED_MPS):
+             aggregate="expected", situation=None, pursuer_speed_mps=scenario.PURSUER_SPEED_MPS,
+             evader_speed_mps=None):
         """The Plan (`decision.Plan`, with its speed) against a dribbling E at evader_pose;
-        arguments as `decision.Planner.plan`'s, P's speed now pursuer_speed_mps (m/s)."""
+        arguments as `decision.Planner.plan`'s, P's speed now pursuer_speed_mps (m/s), and the
+        speed E's virtual actions are predicted at, evader_speed_mps (m/s, within [0, E's top
+        speed]; None: E's top speed, the paper's constant one)."""
         values, sequences = self._values(pursuer_pose, evader_pose, probabilities,
                                          evader_first_omega, aggregate, situation,
-                                         pursuer_speed_mps)
+                                         pursuer_speed_mps, evader_speed_mps)
         return self._best(values, sequences)
 
     def sequence_values(self, pursuer_pose, evader_pose, probabilities=None,
                         evader_first_omega=None, aggregate="expected",
-                        pursuer_speed_mps=scenario.PURSUER_SPEED_MPS):
+                        pursuer_speed_mps=scenario.PURSUER_SPEED_MPS, evader_speed_mps=None):
         """V of every P sequence, shape (33,) * k, first action first (exhaustive only)."""
         if self.search != "exhaustive":
             raise ValueError("sequence_values needs search='exhaustive'")
         values, _ = self._values(pursuer_pose, evader_pose, probabilities, evader_first_omega,
-                                 aggregate, None, pursuer_speed_mps)
+                                 aggregate, None, pursuer_speed_mps, evader_speed_mps)
         return values.reshape((self.pursuer_actions_rad_s.size,) * self.horizon)
 
     def plan_ball(self, pursuer_pose, ball_state, pursuer_speed_mps=scenario.PURSUER_SPEED_MPS,
-                  evader_pose=None):
+                  evader_pose=None, evader_speed_mps=None):
         """The Plan after a shot: E is the ball on its straight decelerating path, from its
         estimate (x m, y m, vx m/s, vy m/s); P at its legal speeds. With evader_pose (E's body
         after its shot) the contact feature is that body's, expected over E's virtual actions
-        held equal (nothing is learned while the ball is shot; no capture zone at E)."""
+        held equal (nothing is learned while the ball is shot; no capture zone at E), at
+        evader_speed_mps (as in `plan`)."""
         times = self.step_s * np.arange(1, self.horizon + 1)
         path = prediction_mod.ball_path(ball_state, times, self.ball_deceleration_mps2)
         ball = payoff_mod.ball_targets(path, self.capture_zone)
@@ -278,7 +310,8 @@ class LegalPlanner(planner.PlannerBase):
         goal = frame.points(self._goal_xy[None, :])[0] * inv
         intercept, ball_xy = frame.points(ball.intercept_xy) * inv, frame.points(ball.ball_xy) * inv
         e_paths = (None if evader_pose is None or not self.contact_weight
-                   else self._evader_paths(frame.pose(evader_pose)))
+                   else self._evader_paths(frame.pose(evader_pose), None,
+                                           self._evader_speed(evader_speed_mps)))
         prefixes = Prefixes.start(pursuer_speed_mps)
         for d in range(self.horizon):
             p_paths = self._children(prefixes, d)
@@ -311,16 +344,19 @@ class LegalPlanner(planner.PlannerBase):
                          sequences[keep], values[keep])
 
     def _values(self, pursuer_pose, evader_pose, probabilities, evader_first_omega, aggregate,
-                situation, pursuer_speed_mps):
+                situation, pursuer_speed_mps, evader_speed_mps):
         """(values, sequences) of the P sequences left at the last depth."""
         planner.check_aggregate(aggregate)
+        evader_speed_mps = self._evader_speed(evader_speed_mps)
         # The search works in P's frame now: P's first step needs no moving, and distances
         # and overlaps do not depend on the frame; situations are sorted in the world's.
         frame = Frame(pursuer_pose)
         evader_start = frame.pose(evader_pose)
-        search = _Search(frame, evader_start, self._evader_paths(evader_start, evader_first_omega),
+        search = _Search(frame, evader_start,
+                         self._evader_paths(evader_start, evader_first_omega, evader_speed_mps),
                          frame.points(self._goal_xy[None, :])[0] * (1.0 / self.payoff.scale_m),
-                         float(pursuer_speed_mps), aggregate, evader_first_omega)
+                         float(pursuer_speed_mps), aggregate, evader_first_omega,
+                         evader_speed_mps)
         search.table, search.weights = self._weights(pursuer_pose, evader_pose, probabilities,
                                                      evader_first_omega, aggregate, situation)
         first_step = self.horizon == 1 and aggregate == "expected"
@@ -348,7 +384,7 @@ class LegalPlanner(planner.PlannerBase):
     def _first_step_targets(self, search):
         """E's Targets after its first step, in P's frame."""
         if search.evader_first_omega is None:
-            return self._first_targets(search.evader_start)
+            return self._first_targets(search.evader_start, search.evader_speed_mps)
         return self._targets(search.evader_paths[0].ends())
 
     def _brake_first_step(self, search):
@@ -363,7 +399,7 @@ class LegalPlanner(planner.PlannerBase):
                 braking.outcomes(self.brake_rule, self.bodies,
                                  self._pursuer_steps(p_paths, Prefixes.start(search.speed_mps),
                                                      0),
-                                 _evader_steps(search.evader_paths[0], self.evader_speed_mps)),
+                                 _evader_steps(search.evader_paths[0], search.evader_speed_mps)),
                 targets, search.goal)
         weights = search.weights
         return (payoffs.mean(axis=1) if weights is None else payoffs @ weights[0]), self._first
@@ -444,7 +480,7 @@ class LegalPlanner(planner.PlannerBase):
                 examine = (before.kind == braking.CLEAR) & self._may_meet(
                     p_steps, search.evader_paths[depth - 1].ends(), branch)
             outcomes = braking.outcomes(self.brake_rule, self.bodies, p_steps,
-                                        _evader_steps(evader_step, self.evader_speed_mps),
+                                        _evader_steps(evader_step, search.evader_speed_mps),
                                         examine)
             if before is not None:
                 settled = before.kind != braking.CLEAR
@@ -516,18 +552,19 @@ class LegalPlanner(planner.PlannerBase):
             weights, (keep.size, weights.shape[1]))
         search.weights = (parent[:, :, None] * search.table[m]).reshape(keep.size, -1)
 
-    def _first_targets(self, e_start):
-        """E's targets after its first step (every virtual action) from e_start (a pose in
-        P's frame): worked out once in E's own frame, then moved."""
-        if self._local_targets is None:
-            local = self._e_local.ends()
-            targets = payoff_mod.evader_targets(local.stacked(), self.evader_front_face_m,
-                                                self.evader_dribbler_offset_m,
-                                                self.capture_zone)
-            self._local_targets = np.concatenate([targets.intercept_xy, targets.ball_xy])
+    def _first_targets(self, e_start, speed_mps):
+        """E's targets after its first step (every virtual action, at speed_mps) from e_start
+        (a pose in P's frame): worked out in E's own frame (once, at E's top speed), then
+        moved."""
+        local_targets = self._local_targets
+        if local_targets is None or speed_mps != self.evader_speed_mps:
+            targets = self._targets(self._evader_local(speed_mps).ends())
+            local_targets = np.concatenate([targets.intercept_xy, targets.ball_xy])
+            if speed_mps == self.evader_speed_mps:
+                self._local_targets = local_targets
         t0 = float(e_start.theta[0])
         c, s = math.cos(t0), math.sin(t0)
-        moved = self._local_targets @ np.array([[c, s], [-s, c]])
+        moved = local_targets @ np.array([[c, s], [-s, c]])
         moved += (float(e_start.x[0]), float(e_start.y[0]))
         half = moved.shape[0] // 2
         return payoff_mod.Targets(moved[:half], moved[half:])
@@ -666,14 +703,14 @@ class LegalPlanner(planner.PlannerBase):
 class _Search:
     """One plan's frame (P's pose now), E's start and its paths per depth in that frame, the
     goal's centre there divided by the payoff's scale, P's speed now (m/s), the aggregate, E's
-    first turn rate where known (rad/s), and E's preference table and weights (set by
-    `LegalPlanner._weights`)."""
+    first turn rate where known (rad/s), the speed E is predicted at (m/s), and E's preference
+    table and weights (set by `LegalPlanner._weights`)."""
 
     def __init__(self, frame, evader_start, evader_paths, goal, speed_mps, aggregate,
-                 evader_first_omega):
+                 evader_first_omega, evader_speed_mps):
         self.frame, self.evader_start, self.evader_paths = frame, evader_start, evader_paths
         self.goal, self.speed_mps, self.aggregate = goal, speed_mps, aggregate
-        self.evader_first_omega = evader_first_omega
+        self.evader_first_omega, self.evader_speed_mps = evader_first_omega, evader_speed_mps
         self.table = self.weights = None
 
 

@@ -34,7 +34,9 @@ class PredictivePursuer(observer.ObservingPursuer):
     exhaustive at k = 1, its beam of beam_width prefixes from k = 2); legal: the robot-level
     legal form (`legal.LegalPlanner`: speeds x turn rates, the contact feature weighted by
     contact_weight) instead of the paper's (the default), whose legal_prediction is "brake"
-    (the brake rule, the default) or "hold" (each action held for the step); weights (w1, w2)
+    (the brake rule, the default) or "hold" (each action held for the step), and whose
+    evader_speed is "constant" (E's virtual actions at E's top speed, the paper's) or
+    "estimated" (at the speed P's filter estimates); weights (w1, w2)
     and scale_m k of the single payoff; preferences: a PreferenceTable to start from (else a
     new one with c0, c and forgetting);
     partition: any `situations` partition (the paper's 108 by default); evader_filter,
@@ -50,12 +52,16 @@ class PredictivePursuer(observer.ObservingPursuer):
                  evader_filter=observer.default_evader_filter,
                  ball_filter=observer.default_ball_filter, identify=observer.default_identify,
                  dtype=np.float32, legal=False, contact_weight=legal_mod.DEFAULT_CONTACT_WEIGHT,
-                 legal_prediction="brake"):
+                 legal_prediction="brake", evader_speed="constant"):
         super().__init__(evader_filter, ball_filter, identify)
         horizon = decision.check_horizon(horizon)
         self.legal = legal_mod.check_legal(legal)
         contact_weight = legal_mod.check_contact_weight(contact_weight)
         legal_prediction = legal_mod.check_prediction(legal_prediction)
+        self.evader_speed = legal_mod.check_evader_speed(evader_speed)
+        if self.evader_speed != "constant" and not self.legal:
+            raise ValueError(f"evader_speed={evader_speed!r} is an option of the legal form "
+                             f"(legal=True); the paper's form predicts E at its constant speed")
         if search == "auto":
             search = "exhaustive" if horizon <= (1 if self.legal else 3) else "beam"
         self.partition = situations.check_partition(
@@ -71,8 +77,10 @@ class PredictivePursuer(observer.ObservingPursuer):
             self.planner = decision.Planner(horizon, search=search, beam_width=beam_width,
                                             step_s=step_s, payoff=payoff.Payoff(weights, scale_m),
                                             partition=self.partition, dtype=dtype)
-        # P's measured speed (m/s) this cycle, which the legal form's prediction starts from.
+        # P's measured speed (m/s) this cycle, which the legal form's prediction starts from,
+        # and E's as P's filter estimates it (evader_speed "estimated").
         self.speed_now_mps = scenario.PURSUER_SPEED_MPS
+        self.evader_speed_now_mps = scenario.EVADER_SPEED_MPS
         self._preferences = None
         self.preferences = (PreferenceTable(self.partition.size, scenario.NUM_ACTIONS, c0=c0,
                                             c=c, forgetting=forgetting)
@@ -82,8 +90,14 @@ class PredictivePursuer(observer.ObservingPursuer):
 
     @property
     def _own(self):
-        """What the planner needs of P itself beyond its pose: the legal form's speed now."""
-        return {"pursuer_speed_mps": self.speed_now_mps} if self.legal else {}
+        """What the legal planner needs beyond the poses: P's speed now, and E's estimated
+        speed where E's virtual actions are predicted at it."""
+        if not self.legal:
+            return {}
+        if self.evader_speed == "estimated":
+            return {"pursuer_speed_mps": self.speed_now_mps,
+                    "evader_speed_mps": self.evader_speed_now_mps}
+        return {"pursuer_speed_mps": self.speed_now_mps}
 
     def _body(self, view):
         """What the legal form's plan after a shot needs: E's body, to keep clear of."""
@@ -134,6 +148,7 @@ class PredictivePursuer(observer.ObservingPursuer):
         view, pose = self.observe(timestep)
         if self.legal:
             self.speed_now_mps = float(timestep.observation["pursuer_velocity"][0])
+            self.evader_speed_now_mps = float(view.evader[3])
         situation, observed = -1, -1
         if view.has_ball:
             situation = situations.situation_of(self.partition, pose, view.evader)
