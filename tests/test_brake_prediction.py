@@ -176,7 +176,8 @@ def _predicted(p_pose, e_pose):
     for step in range(3):                       # E runs on up to 3 s against the standing P
         e_paths = planner._evader_paths(e_start)[0].take(np.array([5]))   # omega 0
         p = braking.PursuerSteps(paths.x, paths.y, paths.cos, paths.sin, paths.speed_mps,
-                                 paths.run_m, np.zeros(1), np.zeros(1), np.zeros(1))
+                                 paths.run_m, np.zeros(1), np.zeros(1), np.ones(1), np.zeros(1),
+                                 np.zeros(1))
         e = braking.EvaderSteps(e_paths.x, e_paths.y, e_paths.cos, e_paths.sin, 1.5)
         kind = int(braking.outcomes(planner.brake_rule, planner.bodies, p, e).kind[0, 0])
         if kind != braking.CLEAR:

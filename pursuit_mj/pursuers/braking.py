@@ -79,7 +79,7 @@ class BrakeRule(typing.NamedTuple):
 class PursuerSteps(typing.NamedTuple):
     """P's sampled paths over one step, (A, S) arrays: positions (m), cos and sin of the
     heading, speed (m/s) and distance run since the step's start (m); and per path (A,) the
-    step's start position (m) and speed (m/s)."""
+    step's start position (m), cos and sin of its heading there, and its speed (m/s)."""
 
     x: np.ndarray
     y: np.ndarray
@@ -89,6 +89,8 @@ class PursuerSteps(typing.NamedTuple):
     run_m: np.ndarray
     start_x: np.ndarray
     start_y: np.ndarray
+    start_cos: np.ndarray
+    start_sin: np.ndarray
     start_speed_mps: np.ndarray
 
 
@@ -115,32 +117,43 @@ def outcomes(rule, bodies, p, e, examine=None):
     """The Outcomes of every pair of P's paths p (`PursuerSteps`) and E's paths e
     (`EvaderSteps`), bodies the `contact.Bodies`; vectorized over pairs and samples. examine:
     an (A, E) mask of the pairs that may meet in the step (None: all); the others are CLEAR.
-    Only samples with the centres within the bodies' reach are measured."""
+    Where many pairs are asked, those whose centres cannot come within the bodies' reach are
+    screened out first."""
     count_p, samples = p.x.shape
     count_e = e.x.shape[0]
-    listed = np.arange(count_p * count_e) if examine is None else np.flatnonzero(examine)
     kind = np.full(count_p * count_e, CLEAR)
     end_x = np.repeat(p.x[:, -1], count_e)
     end_y = np.repeat(p.y[:, -1], count_e)
-    if listed.size > _SCREEN_PAIRS:
-        listed = _screened(p, e, listed, bodies.reach_m)
-    if listed.size:
+    listed = None if examine is None else np.flatnonzero(examine)
+    if (count_p * count_e if listed is None else listed.size) > _SCREEN_PAIRS:
+        listed = _screened(p, e, np.arange(count_p * count_e) if listed is None else listed,
+                           bodies.reach_m)
+    if listed is not None and not listed.size:
+        return _shaped(kind, end_x, end_y, count_p, count_e)
+    if listed is None:          # every pair: P's samples against E's by broadcasting
+        index = np.arange(count_p * count_e)
+        dx = p.x[:, None, :] - e.x[None, :, :]
+        dy = p.y[:, None, :] - e.y[None, :, :]
+        depth, inside = bodies.sampled(dx, dy, p.cos[:, None, :], p.sin[:, None, :],
+                                       e.cos[None, :, :], e.sin[None, :, :])
+        depth, inside = depth.reshape(-1, samples), inside.reshape(-1, samples)
+    else:
+        index = listed
         a_listed, e_listed = np.divmod(listed, count_e)
-        dx = p.x[a_listed] - e.x[e_listed]                     # (pairs, S): P from E
-        dy = p.y[a_listed] - e.y[e_listed]
-        near = np.flatnonzero(np.hypot(dx, dy) <= bodies.reach_m)  # (pair, sample) order
-        row, sample = np.divmod(near, samples)
-        a_at, e_at = a_listed[row], e_listed[row]
-        depth, inside = bodies.sampled(dx.ravel()[near], dy.ravel()[near], p.cos[a_at, sample],
-                                       p.sin[a_at, sample], e.cos[e_at, sample],
-                                       e.sin[e_at, sample])
-        first_capture = _first(row, sample, inside, listed.size, samples)
-        first_contact = _first(row, sample, depth > 0.0, listed.size, samples)
-        kind[listed] = np.where(first_capture < np.minimum(first_contact + 1, samples),
-                                CAPTURE, CLEAR)
-        hit = np.flatnonzero((first_contact < first_capture) & (first_contact < samples))
-        if hit.size:
-            _contacts(rule, bodies, p, e, listed[hit], first_contact[hit], kind, end_x, end_y)
+        depth, inside = bodies.sampled(p.x[a_listed] - e.x[e_listed],
+                                       p.y[a_listed] - e.y[e_listed], p.cos[a_listed],
+                                       p.sin[a_listed], e.cos[e_listed], e.sin[e_listed])
+    first_capture = _first(inside, samples)
+    first_contact = _first(depth > 0.0, samples)
+    kind[index] = np.where(first_capture < np.minimum(first_contact + 1, samples), CAPTURE,
+                           CLEAR)
+    hit = np.flatnonzero((first_contact < first_capture) & (first_contact < samples))
+    if hit.size:
+        _contacts(rule, bodies, p, e, index[hit], first_contact[hit], kind, end_x, end_y)
+    return _shaped(kind, end_x, end_y, count_p, count_e)
+
+
+def _shaped(kind, end_x, end_y, count_p, count_e):
     shape = (count_p, count_e)
     return Outcomes(kind.reshape(shape), end_x.reshape(shape), end_y.reshape(shape))
 
@@ -153,8 +166,8 @@ def _screened(p, e, listed, reach_m):
     count_e, samples = e.x.shape
     checked = np.unique(np.r_[np.arange(0, samples, 3), samples - 1])
     a_listed, e_listed = np.divmod(listed, count_e)
-    gap = np.hypot(p.x[a_listed][:, checked] - e.x[e_listed][:, checked],
-                   p.y[a_listed][:, checked] - e.y[e_listed][:, checked]).min(axis=1)
+    gap = np.hypot(p.x[:, checked][a_listed] - e.x[:, checked][e_listed],
+                   p.y[:, checked][a_listed] - e.y[:, checked][e_listed]).min(axis=1)
     slack_m = _longest_chord(p.x, p.y) + _longest_chord(e.x, e.y)
     return listed[gap <= reach_m + slack_m]
 
@@ -164,62 +177,61 @@ def _longest_chord(x, y):
     return float(np.hypot(np.diff(x, axis=1), np.diff(y, axis=1)).max()) if x.shape[1] > 1 else 0.0
 
 
-def _first(pair, sample, flag, pairs, samples):
-    """Per pair, the first sample at which flag holds (samples where it never does); the
-    entries are in (pair, sample) order."""
-    first = np.full(pairs, samples)
-    flagged = np.flatnonzero(flag)
-    if flagged.size:
-        hit = pair[flagged]
-        starts = np.flatnonzero(np.r_[True, hit[1:] != hit[:-1]])   # each pair's first entry
-        first[hit[starts]] = sample[flagged[starts]]
-    return first
+def _first(flag, samples):
+    """Per row of flag (pairs, S), the first sample at which it holds (samples where it never
+    does)."""
+    return np.where(flag.any(axis=1), flag.argmax(axis=1), samples)
 
 
 def _contacts(rule, bodies, p, e, hit, contact_at, kind, end_x, end_y):
     """Fills kind and P's end for the pairs `hit` whose footprints first overlap at sample
     contact_at (before any capture)."""
     count_e, samples = e.x.shape
-    a, ei = hit // count_e, hit % count_e
+    a, ei = np.divmod(hit, count_e)
     clear = contact_at - 1                                  # the last clear sample (-1: start)
     started = clear >= 0
-    at = np.maximum(clear, 0)
-    stop_x = np.where(started, p.x[a, at], p.start_x[a])
-    stop_y = np.where(started, p.y[a, at], p.start_y[a])
-    run = np.where(started, p.run_m[a, at], 0.0)
-    brakes = run >= rule.stopping_m(p.start_speed_mps[a])
+    # P's and E's samples stacked, so that one gather takes every quantity at once.
+    p_all = np.stack([p.x, p.y, p.cos, p.sin, p.speed_mps, p.run_m])
+    e_all = np.stack([e.x, e.y, e.cos, e.sin])
+    x, y, cos, sin, _, run = p_all[:, a, np.maximum(clear, 0)]
+    starts = np.stack([p.start_x, p.start_y, p.start_cos, p.start_sin])[:, a]
+    stop_x, stop_y, stop_cos, stop_sin = np.where(started, (x, y, cos, sin), starts)
+    brakes = np.where(started, run, 0.0) >= rule.stopping_m(p.start_speed_mps[a])
     end_x[hit], end_y[hit] = stop_x, stop_y
     # P cannot brake: the closing speeds at the first contact decide the fault.
-    px, py = p.x[a, contact_at], p.y[a, contact_at]
-    ux, uy = e.x[ei, contact_at] - px, e.y[ei, contact_at] - py      # P towards E
+    px, py, pc, ps, pv, _ = p_all[:, a, contact_at]
+    ex, ey, ec, es = e_all[:, ei, contact_at]
+    ux, uy = ex - px, ey - py                               # P towards E
     norm = np.maximum(np.hypot(ux, uy), 1e-12)
-    p_closing = p.speed_mps[a, contact_at] * (p.cos[a, contact_at] * ux
-                                              + p.sin[a, contact_at] * uy) / norm
-    e_closing = -e.speed_mps * (e.cos[ei, contact_at] * ux + e.sin[ei, contact_at] * uy) / norm
-    fault = np.where(p_closing > e_closing + rule.fault_margin_mps, PURSUER_FAULT,
-                     np.where(e_closing > p_closing + rule.fault_margin_mps, EVADER_FAULT,
-                              PLAY_ON))
-    kind[hit] = np.where(brakes, STOPPED, fault)
+    p_closing = pv * (pc * ux + ps * uy) / norm
+    e_closing = -e.speed_mps * (ec * ux + es * uy) / norm
+    margin = rule.fault_margin_mps
+    kind[hit] = np.where(brakes, STOPPED,
+                         np.where(p_closing > e_closing + margin, PURSUER_FAULT,
+                                  np.where(e_closing > p_closing + margin, EVADER_FAULT,
+                                           PLAY_ON)))
     stopped = np.flatnonzero(brakes)
     if not stopped.size:
         return
-    # P stands at its stop; E plays on against it from the sample after.
-    a, ei, clear = a[stopped], ei[stopped], clear[stopped]
-    heading_cos = np.where(clear >= 0, p.cos[a, np.maximum(clear, 0)], p.cos[a, 0])
-    heading_sin = np.where(clear >= 0, p.sin[a, np.maximum(clear, 0)], p.sin[a, 0])
-    dx = stop_x[stopped, None] - e.x[ei]                    # (n, S)
-    dy = stop_y[stopped, None] - e.y[ei]
-    depth, inside = bodies.sampled(dx, dy, heading_cos[:, None], heading_sin[:, None],
-                                   e.cos[ei], e.sin[ei])
+    # P stands at its stop; E plays on against it from the sample after (only where E's
+    # centre comes within the bodies' reach of P's: elsewhere P simply stands).
+    ex, ey = e_all[:2, ei[stopped]]
+    dx = stop_x[stopped, None] - ex                         # P from E, (n, S)
+    dy = stop_y[stopped, None] - ey
+    near = np.hypot(dx, dy).min(axis=1) <= bodies.reach_m
+    stopped, dx, dy = stopped[near], dx[near], dy[near]
+    if not stopped.size:
+        return
+    ei, clear = ei[stopped], clear[stopped]
+    ec, es = e_all[2:, ei]
+    depth, inside = bodies.sampled(dx, dy, stop_cos[stopped, None], stop_sin[stopped, None],
+                                   ec, es)
     later = np.arange(samples)[None, :] > clear[:, None]
-    capture_at = np.where((inside & later).any(axis=1), (inside & later).argmax(axis=1), samples)
-    touching = (depth > 0.0) & later
-    touch_at = np.where(touching.any(axis=1), touching.argmax(axis=1), samples)
-    rows = np.arange(stopped.size)
-    at = np.minimum(touch_at, samples - 1)
-    e_closing = e.speed_mps * (e.cos[ei, at] * dx[rows, at] + e.sin[ei, at] * dy[rows, at]) / (
+    capture_at = _first(inside & later, samples)
+    touch_at = _first((depth > 0.0) & later, samples)
+    rows, at = np.arange(stopped.size), np.minimum(touch_at, samples - 1)
+    e_closing = e.speed_mps * (ec[rows, at] * dx[rows, at] + es[rows, at] * dy[rows, at]) / (
         np.maximum(np.hypot(dx[rows, at], dy[rows, at]), 1e-12))
-    after = np.where(capture_at < np.minimum(touch_at + 1, samples), CAPTURE,
-                     np.where((touch_at < samples) & (e_closing > rule.fault_margin_mps),
-                              EVADER_FAULT, STOPPED))
-    kind[hit[stopped]] = after
+    kind[hit[stopped]] = np.where(
+        capture_at < np.minimum(touch_at + 1, samples), CAPTURE,
+        np.where((touch_at < samples) & (e_closing > margin), EVADER_FAULT, STOPPED))

@@ -507,15 +507,17 @@ class LegalPlanner(planner.PlannerBase):
         """P's paths at depth as the brake rule reads them (`braking.PursuerSteps`)."""
         n = self.pursuer_actions_rad_s.size
         if depth == 0:
-            start_x = start_y = np.zeros(p_paths.count)
+            start_x = start_y = start_sin = np.zeros(p_paths.count)
+            start_cos = np.ones(p_paths.count)
             start_speed = np.full(p_paths.count, prefixes.speed_mps)
         else:
-            start_x = np.repeat(prefixes.poses.x, n)
-            start_y = np.repeat(prefixes.poses.y, n)
+            poses = prefixes.poses
+            start_x, start_y = np.repeat(poses.x, n), np.repeat(poses.y, n)
+            start_cos, start_sin = np.repeat(poses.cos, n), np.repeat(poses.sin, n)
             start_speed = np.repeat(self.speeds_mps[prefixes.speed_index], n)
         return braking.PursuerSteps(p_paths.x, p_paths.y, p_paths.cos, p_paths.sin,
                                     p_paths.speed_mps, p_paths.run_m, start_x, start_y,
-                                    start_speed)
+                                    start_cos, start_sin, start_speed)
 
     def _may_meet(self, p_steps, evader_starts, branch):
         """(P paths, E sequences): whether the pair's players start the step close enough to
