@@ -40,9 +40,11 @@ test: venv
 demo: venv
 	@start=$$(date +%s); \
 	$(BIN)/pursuit-mj table1 --legal --workers 2 --out results/table1 && \
+	$(BIN)/pursuit-mj table1 --legal --evader body_aware --workers 2 \
+		--out results/table1-body-aware && \
 	$(BIN)/pursuit-mj render --task dribble --angle 1.0 --pursuer self_adaptive --legal \
 		--out results/game.mp4 && \
-	echo "demo: finished in $$(( $$(date +%s) - start )) s after set-up: results/table1/ (table1.md, games.csv, plots, preferences) and results/game.mp4"
+	echo "demo: finished in $$(( $$(date +%s) - start )) s after set-up: results/table1/ (table1.md, games.csv, plots, preferences), results/table1-body-aware/ (the same against the body-aware evader) and results/game.mp4"
 
 bench: venv
 	$(BIN)/pursuit-mj bench

@@ -78,6 +78,22 @@ def _game_numbers(text):
     return numbers
 
 
+def _table1_evaders():
+    """The evaders a chain of games can play with no arguments of their own (the stochastic
+    preference evader needs its preference table)."""
+    from pursuit_mj import evaders
+    from pursuit_mj.experiments.study import config as study_config
+
+    playable = []
+    for name in evaders.NAMES:
+        try:
+            study_config.check_evader_kwargs(name, {})
+        except ValueError:
+            continue
+        playable.append(name)
+    return tuple(playable)
+
+
 def _names(text):
     names = tuple(part.strip() for part in text.split(",") if part.strip())
     if not names:
@@ -155,7 +171,8 @@ def _table1(args):
                                  horizon=args.horizon, sigma_xy_m=sigma_xy,
                                  sigma_theta_rad=sigma_theta, seed=args.seed,
                                  task_kwargs={"contact": args.contact} if args.contact else (),
-                                 pursuer_kwargs={"legal": True} if args.legal else ())
+                                 pursuer_kwargs={"legal": True} if args.legal else (),
+                                 evader=args.evader)
     config.study(args.plot_games)               # checks the plot games before anything runs
     for text in config.warnings():
         print(f"pursuit-mj table1: warning: {text}", file=sys.stderr)
@@ -423,6 +440,8 @@ def _build():
     table1.add_argument("--contact", choices=referee.CONTACT_RULES, default=None,
                         help="the body-contact rule (docs/scenario.md, Body contact; default: "
                              "the task's, foul)")
+    table1.add_argument("--evader", choices=_table1_evaders(), default="rule_based",
+                        help="E (default: the rule-based evader, the paper's)")
     table1.add_argument("--legal", action="store_true",
                         help="the predictive pursuers' legal form (speeds x turn rates and the "
                              "brake rule; docs/scenario.md, The legal pursuer); default: the "

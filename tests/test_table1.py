@@ -296,3 +296,21 @@ def test_the_wins_by_kind_table_reads_as_the_games_went():
     assert "| total | 3/4 | 2 [15-85 %] | 1 |" in lines
     rows[3].update(outcome="pursuer_foul")
     assert "| 0.4 | 3/4 | 2 [15-85 %] | 1 |" in table1._wins_by_kind_lines(config, rows)
+
+
+def test_table1_plays_the_evader_it_is_given(tmp_path):
+    """`--evader` reaches the games: the body-aware evader's chains differ from the rule-based
+    one's on the same seeds, the table says which E played, and a default configuration's
+    record does not name one (so results written before it still resume)."""
+    assert "evader" not in table1.Table1Config().to_dict()
+    with pytest.raises(ValueError, match="unknown evader 'nobody'"):
+        table1.Table1Config(evader="nobody")
+    outs = {}
+    for name in ("rule_based", "body_aware"):
+        out = tmp_path / name
+        assert cli.main(["table1", "--legal", "--evader", name, "--games", "2", "--angles", "0.6",
+                         "--pursuers", "equal_preference", "--workers", "1", "--no-progress",
+                         "--out", str(out)]) == 0
+        outs[name] = (out / "games.csv").read_text()
+    assert outs["rule_based"] != outs["body_aware"]
+    assert "evader body_aware" in (tmp_path / "body_aware" / "table1.md").read_text()

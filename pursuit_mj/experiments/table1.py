@@ -69,9 +69,10 @@ def _items(value, what):
 
 @dataclasses.dataclass(frozen=True)
 class Table1Config:
-    """What a Table 1 run is; `out/config.json` records it. task_kwargs: further keyword
-    arguments of the task (e.g. {"contact": "play_on"}); pursuer_kwargs: of every pursuer. Both
-    decide the games, and so the configuration's identity."""
+    """What a Table 1 run is; `out/config.json` records it. evader: E's name (`evaders.NAMES`;
+    the rule-based evader by default); task_kwargs: further keyword arguments of the task (e.g.
+    {"contact": "play_on"}); pursuer_kwargs: of every pursuer. All decide the games, and so the
+    configuration's identity."""
 
     angles: tuple = scenario.TABLE1_START_ANGLES_RAD
     games: int = scenario.TABLE1_GAMES
@@ -82,6 +83,7 @@ class Table1Config:
     seed: int = 0
     task_kwargs: tuple = ()
     pursuer_kwargs: tuple = ()
+    evader: str = "rule_based"
 
     def __post_init__(self):
         from pursuit_mj import pursuers
@@ -114,6 +116,12 @@ class Table1Config:
             raise ValueError(f"horizon must be 1 to 4, got {self.horizon}")
         if min(self.sigma_xy_m, self.sigma_theta_rad) < 0:
             raise ValueError("noise sigmas must be >= 0")
+        from pursuit_mj import evaders
+
+        if self.evader not in evaders.NAMES:
+            raise ValueError(f"unknown evader {self.evader!r}; valid evaders: "
+                             f"{', '.join(evaders.NAMES)}")
+        study_config.check_evader_kwargs(self.evader, {})
         study_config.check_task_kwargs(dict(self.task_kwargs))
         for name in self.pursuers:
             study_config.check_pursuer_kwargs(name, dict(self.pursuer_kwargs))
@@ -127,7 +135,9 @@ class Table1Config:
         a configuration without them reads as it always did)."""
         out = {key: list(value) if isinstance(value, tuple) else value
                for key, value in dataclasses.asdict(self).items()
-               if key not in ("task_kwargs", "pursuer_kwargs")}
+               if key not in ("task_kwargs", "pursuer_kwargs", "evader")}
+        if self.evader != "rule_based":
+            out["evader"] = self.evader
         for key in ("task_kwargs", "pursuer_kwargs"):
             if getattr(self, key):
                 out[key] = dict(getattr(self, key))
@@ -157,6 +167,7 @@ class Table1Config:
             horizons=(self.horizon,), identification=True, filter_measures=False,
             seeding="angle_index", task_kwargs=self.task_kwargs,
             pursuer_kwargs=(("", self.pursuer_kwargs),) if self.pursuer_kwargs else (),
+            evaders=(self.evader,),
             keep_games=tuple(g - 1 for g in keep), keep_preferences=True)
 
 
@@ -374,6 +385,8 @@ def markdown(config, rows):
     extra = "".join(f", {what} {', '.join(f'{k} = {v!r}' for k, v in items)}"
                     for what, items in (("task", config.task_kwargs),
                                         ("pursuers", config.pursuer_kwargs)) if items)
+    if config.evader != "rule_based":
+        extra += f", evader {config.evader}"
     note = (f"\n{config.games} games per angle, horizon k = {config.horizon}, observation noise "
             f"sigma_xy = {config.sigma_xy_m} m, sigma_theta = {config.sigma_theta_rad} rad, "
             f"seed {config.seed}{extra}. Outcomes in brackets: {outcomes.legend()}.\n")

@@ -55,6 +55,12 @@ PREDICTIONS = ("brake", "hold")
 # The speed E's virtual actions are predicted at in the legal form: E's top speed (the paper's
 # constant one) or the speed P's filter estimates (clipped to [0, top]).
 EVADER_SPEEDS = ("constant", "estimated")
+# Chosen on the tuning set, never on Table 1 (examples/tuning_set.py: the dribble task at ten
+# start angles Table 1 does not use and 200 `random` games, against the body-aware evader; the
+# most wins that are not E's fouls with P's own fouls at most 10 %): with the brake rule, E at
+# its estimated speed won 244 of 700 (29 own fouls), at its top speed 23 (1), the held form 62
+# and 34.
+DEFAULT_EVADER_SPEED = "estimated"
 SAMPLE_S = scenario.LEGAL_CONTACT_SAMPLE_S
 # Chosen once on the `random` task (seeds 5000-5199, foul rules, k = 1), never on Table 1: of
 # 0, 0.5, 1, 2, 4 and 8 the weight with the most wins of the two legal pursuers' 400 games,

@@ -36,7 +36,8 @@ class PredictivePursuer(observer.ObservingPursuer):
     contact_weight) instead of the paper's (the default), whose legal_prediction is "brake"
     (the brake rule, the default) or "hold" (each action held for the step), and whose
     evader_speed is "constant" (E's virtual actions at E's top speed, the paper's) or
-    "estimated" (at the speed P's filter estimates); weights (w1, w2)
+    "estimated" (at the speed P's filter estimates; None: the legal form's default,
+    legal.DEFAULT_EVADER_SPEED, and the paper's form's "constant"); weights (w1, w2)
     and scale_m k of the single payoff; preferences: a PreferenceTable to start from (else a
     new one with c0, c and forgetting);
     partition: any `situations` partition (the paper's 108 by default); evader_filter,
@@ -52,12 +53,14 @@ class PredictivePursuer(observer.ObservingPursuer):
                  evader_filter=observer.default_evader_filter,
                  ball_filter=observer.default_ball_filter, identify=observer.default_identify,
                  dtype=np.float32, legal=False, contact_weight=legal_mod.DEFAULT_CONTACT_WEIGHT,
-                 legal_prediction="brake", evader_speed="constant"):
+                 legal_prediction="brake", evader_speed=None):
         super().__init__(evader_filter, ball_filter, identify)
         horizon = decision.check_horizon(horizon)
         self.legal = legal_mod.check_legal(legal)
         contact_weight = legal_mod.check_contact_weight(contact_weight)
         legal_prediction = legal_mod.check_prediction(legal_prediction)
+        if evader_speed is None:        # each form's own
+            evader_speed = legal_mod.DEFAULT_EVADER_SPEED if self.legal else "constant"
         self.evader_speed = legal_mod.check_evader_speed(evader_speed)
         if self.evader_speed != "constant" and not self.legal:
             raise ValueError(f"evader_speed={evader_speed!r} is an option of the legal form "
