@@ -121,8 +121,10 @@ def test_e_predicted_at_its_estimated_speed_equals_the_plain_loop_at_that_speed(
 
 
 def test_the_pursuer_passes_es_estimated_speed_only_where_asked():
-    estimated = pursuers.make("equal_preference", legal=True, evader_speed="estimated", **FAST)
-    constant = pursuers.make("equal_preference", legal=True, **FAST)
+    estimated = pursuers.make("equal_preference", legal=True, **FAST)   # the legal default
+    constant = pursuers.make("equal_preference", legal=True, evader_speed="constant", **FAST)
+    assert estimated.evader_speed == legal.DEFAULT_EVADER_SPEED == "estimated"
+    assert pursuers.make("equal_preference", **FAST).evader_speed == "constant"
     env = intercept.dribble(start_angle=0.4, random=0)
     for pursuer in (estimated, constant):
         run_game(env, pursuer)
