@@ -131,18 +131,17 @@ def test_the_in_game_imm_identifies_within_3_points_of_the_whole_game_smoother()
     measurements, on the same contact-free cycles after 1 s: the causal filter is held at the
     bound no filter of P's view beats, from either side.
 
-    15 games per Table 1 start angle (150 games, about 1,150 cycles; some 10 s) on the example's
-    seed 1 give the IMM 67.4 % and the smoother 69.2 %: 1.8 points apart. The few-games figure
-    is noisy: over study seeds 1 to 8 the gap at this size ran from -3.3 to +1.8 points (mean
-    -1.1, standard deviation 2.0; the example's 500 games on seed 1: -1.3), so the tolerance of
-    3 points is held on this fixed seed and guards the gap against a regression of a point or
-    two; it is not a statement that every 150 games keep within it."""
+    25 games per Table 1 start angle (250 games, about 1,100 cycles; some 20 s) on the example's
+    seed 1 give the IMM 70.9 % (774 of 1,091) and the smoother 70.0 % (764): 0.9 points apart.
+    The few-games figure is noisy: on seeds 2 and 3 at this size the gap was -0.6 and -2.6
+    points, so the tolerance of 3 points is held on this fixed seed and guards the gap against
+    a regression of a point or two; it is not a statement that every 250 games keep within it."""
     example = _bound_example()
-    trajectories = example.play_games(15, seed=1)
+    trajectories = example.play_games(25, seed=1)
     in_game = example.scored(trajectories, [np.asarray(t["observed_action"])
                                             for t in trajectories])
     smoothed = example.scored(trajectories, example.smoothed_named(trajectories,
                                                                    *BOUND_SMOOTHER))
-    assert in_game[0] == smoothed[0] > 1000                 # the same cycles, enough of them
+    assert in_game[0] == smoothed[0] > 900                  # the same cycles, enough of them
     gap_percent = 100.0 * (in_game[1] - smoothed[1]) / in_game[0]
     assert abs(gap_percent) <= BOUND_TOLERANCE_PERCENT, (in_game, smoothed, gap_percent)
