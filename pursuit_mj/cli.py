@@ -325,7 +325,8 @@ def _league(args):
     config = league.LeagueConfig(
         pursuers=args.pursuers, evaders=args.evaders, games=args.games, angles=args.angles,
         random_chains=args.random_chains, legal=args.legal,
-        legal_prediction=args.legal_prediction, contact=args.contact,
+        legal_prediction=args.legal_prediction, evader_speed=args.evader_speed,
+        contact=args.contact,
         seed=args.seed, horizon=args.horizon)
     result = league.run(config, args.out, workers=args.workers, backend=args.backend,
                         address=args.address, force=args.force, progress=args.progress)
@@ -378,6 +379,10 @@ def _league_arguments(commands):
                         help="what the legal form predicts of the bodies: the brake rule, or "
                              "each action held for the step (docs/scenario.md, The legal "
                              "pursuer)")
+    parser.add_argument("--evader-speed", choices=("estimated", "constant"), default=None,
+                        help="the speed the legal form predicts E at: the one P's filter "
+                             "estimates, or E's top speed (default: the legal form's, "
+                             "estimated)")
     parser.add_argument("--contact", choices=referee.CONTACT_RULES, default=None,
                         help="the body-contact rule (default: the task's, foul)")
     parser.add_argument("--horizon", type=_horizon, default=1, help="prediction steps k (1-4)")

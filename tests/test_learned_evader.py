@@ -274,7 +274,8 @@ def test_the_shipped_evader_at_least_halves_the_win_rate_of_the_pursuer_it_train
 
     config = league.LeagueConfig(pursuers=("equal_preference",),
                                  evaders=("rule_based", "learned"), games=40, angles=(),
-                                 random_chains=4, legal_prediction="hold")
+                                 random_chains=4, legal_prediction="hold",
+                                 evader_speed="constant")
     summary = league.run(config, tmp_path, workers=2, progress=False).summary
     cells = {c["evader"]: c for c in summary["starts"]["held_out"]["cells"]}
     rule, learned_ = cells["rule_based"], cells["learned"]

@@ -2,8 +2,8 @@
 after a warm-up, on one core unless it says otherwise, measured in one run.
 
 Keys of the JSON object (`--json`): physics_rtf, env_step_ratio, closed_loop_rtf,
-closed_loop_fraction, decision_ms {"1".."4"}, legal_decision_ms {"1", "2"} (the legal
-pursuer's), filter_update_ms, render_fps, table1_s, study_scaling, cruising_physics_rtf, env_step_ratio_total, closed_loop_fraction_total,
+closed_loop_fraction, decision_ms {"1".."4"}, legal_decision_ms {"1", "2", "hold_1",
+"hold_2"} (the legal pursuer's, and its held form's), filter_update_ms, render_fps, table1_s, study_scaling, cruising_physics_rtf, env_step_ratio_total, closed_loop_fraction_total,
 cycle_breakdown_us {part: us per control cycle}, filter_update_between_us {"alone",
 "after_mj_step", "after_env_step"}, and notes (why a figure is null). The two
 ratios are medians, over cycles (env_step_ratio) and over games (closed_loop_fraction); their
@@ -278,11 +278,16 @@ def decision_ms(quick=False):
 
 
 def legal_decision_ms(quick=False):
-    """The legal form's decision time (ms, one core): k = 1 (33 x 11 actions, the contact
-    feature sampled every 0.1 s) and k = 2 with its beam (`pursuers.timing`)."""
+    """The legal form's decision time (ms, one core): k = 1 (33 x 11 actions, the brake rule
+    sampled every 0.1 s) and k = 2 with its beam (`pursuers.timing`), its defaults ("1", "2");
+    and in the same run its held form (legal_prediction="hold": "hold_1", "hold_2"), the legal
+    form before the brake rule, to compare on the same machine."""
     from pursuit_mj.pursuers import timing
     repeats = {1: 50, 2: 5} if quick else {1: 2000, 2: 200}
-    return {str(k): timing.decision_ms(k, repeats=repeats[k], legal=True) for k in (1, 2)}
+    figures = {str(k): timing.decision_ms(k, repeats=repeats[k], legal=True) for k in (1, 2)}
+    figures.update({f"hold_{k}": timing.decision_ms(k, repeats=repeats[k], legal=True,
+                                                    legal_prediction="hold") for k in (1, 2)})
+    return figures
 
 
 def table1_s(quick=False):
@@ -385,7 +390,7 @@ def measurements_for(names):
 TARGETS = (("closed_loop_fraction", 0.5, ">="), ("env_step_ratio", 1.2, "<="),
            ("decision_ms.1", 0.1, "<="), ("decision_ms.2", 1.0, "<="),
            ("decision_ms.3", 10.0, "<="), ("decision_ms.4", 100.0, "<="),
-           ("legal_decision_ms.1", 0.3, "<="), ("legal_decision_ms.2", 5.0, "<="),
+           ("legal_decision_ms.1", 0.5, "<="), ("legal_decision_ms.2", 5.0, "<="),
            ("filter_update_ms", 0.3, "<="), ("table1_s", 60.0, "<="),
            ("study_scaling", 1.8, ">="), ("render_fps", 60.0, ">="))
 

@@ -63,7 +63,8 @@ RATE_TABLES = (("win_rate", "win_low", "win_high",
 @dataclasses.dataclass(frozen=True)
 class LeagueConfig:
     """A league (the module's text). legal: the predictive pursuers in their legal form, with
-    legal_prediction "brake" (the default) or "hold" (docs/scenario.md, The legal pursuer);
+    legal_prediction "brake" (the default) or "hold" and evader_speed None (the legal form's
+    default), "estimated" or "constant" (docs/scenario.md, The legal pursuer);
     contact: the task's contact rule (None: the task's default, foul)."""
 
     pursuers: tuple = PAIRED
@@ -75,6 +76,7 @@ class LeagueConfig:
     random_chains: int = 5
     legal: bool = True
     legal_prediction: str = "brake"
+    evader_speed: str = None
     contact: str = None
     seed: int = 0
     horizon: int = 1
@@ -113,6 +115,9 @@ class LeagueConfig:
         if self.legal_prediction not in legal_mod.PREDICTIONS:
             raise ValueError(f"--legal-prediction {self.legal_prediction!r}: choose one of "
                              f"{', '.join(legal_mod.PREDICTIONS)}")
+        if self.evader_speed is not None and self.evader_speed not in legal_mod.EVADER_SPEEDS:
+            raise ValueError(f"--evader-speed {self.evader_speed!r}: choose one of "
+                             f"{', '.join(legal_mod.EVADER_SPEEDS)}")
         for name in self.evaders:      # a missing weights file is named before anything plays
             study_config.check_evader_kwargs(name, {})
 
@@ -122,7 +127,8 @@ class LeagueConfig:
         if not self.legal:
             return ()
         legal = (("legal", True),) + ((("legal_prediction", self.legal_prediction),)
-                                      if self.legal_prediction != "brake" else ())
+                                      if self.legal_prediction != "brake" else ()) + (
+            (("evader_speed", self.evader_speed),) if self.evader_speed is not None else ())
         return tuple((name, legal) for name in self.pursuers if name in pursuers.PREDICTIVE)
 
     def studies(self):
