@@ -305,7 +305,8 @@ def test_the_legal_decision_benchmark_runs():
     # A smoke test of `pursuit-mj bench`'s legal_decision_ms: no time is asserted here.
     from pursuit_mj.experiments import bench
     figures = bench.legal_decision_ms(quick=True)
-    assert set(figures) == {"1", "2"} and all(ms > 0 for ms in figures.values())
+    assert set(figures) == {"1", "2", "hold_1", "hold_2"}
+    assert all(ms > 0 for ms in figures.values())
     assert ("legal_decision_ms.2", 5.0, "<=") in bench.TARGETS
 
 

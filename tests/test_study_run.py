@@ -104,7 +104,7 @@ name = "split"
 seed = 0
 [games]
 task = "dribble"
-start_angles = [0.2, 0.6]
+start_angles = [0.0, 0.2]
 games_per_chain = 2
 seeding = "angle_index"
 [noise]
@@ -117,9 +117,10 @@ legal = true
 
 
 def test_the_report_splits_p_wins_into_interceptions_and_e_fouls(tmp_path):
-    """Table 1's first two legal games at 0.2 and 0.6 rad, where P wins both ways: each cell's
-    wins, interceptions (capture, ball out, ball stopped), E's fouls and the interception rate
-    with its Wilson interval, in summary.json and report.md, are those of its stored games."""
+    """The first two legal games at 0 and 0.2 rad (exact views), where P wins both ways: each
+    cell's wins, interceptions (capture, ball out, ball stopped), E's fouls and the interception
+    rate with its Wilson interval, in summary.json and report.md, are those of its stored
+    games."""
     from pursuit_mj.experiments.study import report
     from pursuit_mj.game import referee
 

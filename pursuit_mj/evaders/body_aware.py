@@ -72,8 +72,9 @@ class BodyAwareEvader:
     evader_acceleration_mps2: how fast E's own speed changes; pursuer_max_omega_rad_s: how
     fast P may turn toward E; fault_margin_mps: the referee's (a contact is P's fault where P
     closes faster than E by more than this); give_way_s: how long E gives way clear of P before
-    it goes on where a contact could only be P's fault (s); rule_kwargs: RuleBasedEvader's thresholds (its speed_mps is E's
-    full speed, its edge_margin_m the ball's margin from the lines)."""
+    it goes on where a contact could only be P's fault (s); rule_kwargs: RuleBasedEvader's
+    thresholds (its speed_mps is E's full speed, its edge_margin_m the ball's margin from the
+    lines)."""
 
     def __init__(self, horizon_s=1.0, sample_s=0.1, gap_m=0.05,
                  pursuer_braking_mps2=_ACCELERATION_MPS2,

@@ -665,7 +665,8 @@ class LegalPlanner(planner.PlannerBase):
         return peak.reshape(a, e), captured.reshape(a, e)
 
     def _sampled_pairs(self, p_paths, e_paths):
-        """`contact.Bodies.sampled` of every P path against every E path: (S, P paths, E paths) arrays.
+        """`contact.Bodies.sampled` of every P path against every E path: (S, P paths, E paths)
+        arrays.
         Each player's samples are first repeated out to the full size, samples first: numpy
         runs a broadcast or a reduction over a short last axis several times slower than a
         flat pass."""
