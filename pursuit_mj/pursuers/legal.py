@@ -458,12 +458,9 @@ class LegalPlanner(planner.PlannerBase):
                 path_sums = payoffs
             if depth == k - 1:
                 return values, sequences
-            keep = self._select(values, sequences)
-            self._next_weights(search, p_paths, evader_step, keep)
+            keep, prefixes, path_sums = self._next_depth(search, prefixes, p_paths, evader_step,
+                                                         values, sequences, path_sums)
             captured = captured[keep]
-            if path_sums is not None:
-                path_sums = path_sums[keep]
-            prefixes = self._kept(prefixes, p_paths, values, sequences, keep)
         raise AssertionError("unreachable")
 
     def _brake_values(self, search):
@@ -501,13 +498,19 @@ class LegalPlanner(planner.PlannerBase):
                 path_sums = payoffs
             if depth == k - 1:
                 return values, sequences
-            keep = self._select(values, sequences)
-            self._next_weights(search, p_paths, evader_step, keep)
+            keep, prefixes, path_sums = self._next_depth(search, prefixes, p_paths, evader_step,
+                                                         values, sequences, path_sums)
             ended = braking.Outcomes(*(a[keep] for a in outcomes))
-            if path_sums is not None:
-                path_sums = path_sums[keep]
-            prefixes = self._kept(prefixes, p_paths, values, sequences, keep)
         raise AssertionError("unreachable")
+
+    def _next_depth(self, search, prefixes, p_paths, evader_step, values, sequences, path_sums):
+        """(keep, prefixes, path_sums) for the next depth: the indices of the children kept,
+        those children as prefixes, and their pairs' sums so far (minimax; else None); E's
+        weights move on with them."""
+        keep = self._select(values, sequences)
+        self._next_weights(search, p_paths, evader_step, keep)
+        return (keep, self._kept(prefixes, p_paths, values, sequences, keep),
+                None if path_sums is None else path_sums[keep])
 
     def _pursuer_steps(self, p_paths, prefixes, depth):
         """P's paths at depth as the brake rule reads them (`braking.PursuerSteps`)."""
