@@ -78,22 +78,6 @@ def _game_numbers(text):
     return numbers
 
 
-def _table1_evaders():
-    """The evaders a chain of games can play with no arguments of their own (the stochastic
-    preference evader needs its preference table)."""
-    from pursuit_mj import evaders
-    from pursuit_mj.experiments.study import config as study_config
-
-    playable = []
-    for name in evaders.NAMES:
-        try:
-            study_config.check_evader_kwargs(name, {})
-        except ValueError:
-            continue
-        playable.append(name)
-    return tuple(playable)
-
-
 def _names(text):
     names = tuple(part.strip() for part in text.split(",") if part.strip())
     if not names:
@@ -256,12 +240,14 @@ def _train_evader(args):
           f"{args.out}/{training.WEIGHTS}, curve {args.out}/{training.CURVE}")
 
 
-def _whole_number(low, what):
-    """An argparse type: a whole number >= low, the error naming what is allowed."""
+def _whole_number(low, what, high=None):
+    """An argparse type: a whole number >= low (and <= high), the error naming what is
+    allowed."""
     def parse(text):
         value = _int(text)
-        if value < low:
-            raise argparse.ArgumentTypeError(f"{what} must be a whole number >= {low}, got "
+        if value < low or (high is not None and value > high):
+            bound = f">= {low}" if high is None else f"from {low} to {high}"
+            raise argparse.ArgumentTypeError(f"{what} must be a whole number {bound}, got "
                                              f"{value}")
         return value
     return parse
@@ -362,7 +348,8 @@ def _league_arguments(commands):
     parser.add_argument("--pursuers", type=_names, default=defaults["pursuers"].default,
                         help="comma-separated pursuer names, from: " + ", ".join(_pursuer_names()))
     parser.add_argument("--evaders", type=_names, default=defaults["evaders"].default,
-                        help="comma-separated evader names, from: " + ", ".join(evaders.NAMES))
+                        help="comma-separated evader names, from: "
+                        + ", ".join(evaders.PLAYABLE_BY_NAME))
     parser.add_argument("--games", type=positive_int, default=defaults["games"].default,
                         metavar="N", help="games in a chain (one pursuer and evader object)")
     parser.add_argument("--angles", type=_angles, default=defaults["angles"].default,
@@ -424,6 +411,7 @@ def _build():
     parser = _Parser(prog="pursuit-mj", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
+    from pursuit_mj import evaders
     from pursuit_mj.game import referee, scenario
 
     table1 = commands.add_parser("table1", help="the paper's Table 1 protocol, beside its rows",
@@ -445,13 +433,14 @@ def _build():
     table1.add_argument("--contact", choices=referee.CONTACT_RULES, default=None,
                         help="the body-contact rule (docs/scenario.md, Body contact; default: "
                              "the task's, foul)")
-    table1.add_argument("--evader", choices=_table1_evaders(), default="rule_based",
+    table1.add_argument("--evader", choices=evaders.PLAYABLE_BY_NAME, default="rule_based",
                         help="E (default: the rule-based evader, the paper's)")
     table1.add_argument("--legal", action="store_true",
                         help="the predictive pursuers' legal form (speeds x turn rates and the "
                              "brake rule; docs/scenario.md, The legal pursuer); default: the "
                              "paper's form")
-    table1.add_argument("--seed", type=int, default=0, help="the seed every game's seed comes from")
+    table1.add_argument("--seed", type=_whole_number(0, "--seed", 2**63 - 1), default=0,
+                        help="the seed every game's seed comes from")
     table1.add_argument("--out", default="results/table1", metavar="DIR",
                         help="the results' directory: database, table, CSV, plots")
     table1.add_argument("--plot-games", type=_game_numbers, default=None,
@@ -498,16 +487,35 @@ def _build():
                              "a GIF takes at most 50)")
     render.add_argument("--format", choices=("mp4", "gif"), default=None,
                         help="default: from the --out suffix (.mp4 or .gif)")
-    render.add_argument("--seed", type=int, default=0)
+    render.add_argument("--seed", type=_whole_number(0, "--seed", 2**32 - 1), default=0,
+                        help="the game's seed (numpy's range: 0 to 2**32 - 1)")
     render.add_argument("--out", default="results/game.mp4", help="the video file (.mp4 or .gif)")
     _progress_argument(render)
     render.set_defaults(run=_render)
     return parser
 
 
+# Options whose values may start with "-" (a negative number list, e.g. --noise -0.1,0.02),
+# which argparse would otherwise take for an option and answer "expected one argument".
+_SIGNED_VALUES = ("--noise",)
+
+
+def _joined_signed_values(argv):
+    """argv with `--noise -0.1,0.02` written as `--noise=-0.1,0.02`, so that the value's own
+    check (not argparse's option parsing) says what is wrong with it."""
+    out, args = [], list(argv)
+    while args:
+        arg = args.pop(0)
+        if arg in _SIGNED_VALUES and args and args[0].startswith("-") and len(args[0]) > 1 \
+                and (args[0][1].isdigit() or args[0][1] == "."):
+            arg = f"{arg}={args.pop(0)}"
+        out.append(arg)
+    return out
+
+
 def main(argv=None):
     parser = _build()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_joined_signed_values(sys.argv[1:] if argv is None else argv))
     try:
         status = args.run(args)
     except KeyboardInterrupt:

@@ -75,3 +75,24 @@ def test_an_unknown_render_pursuer_is_refused_before_anything_runs(capsys):
         cli.main(["render", "--pursuer", "hunter"])
     assert exit_.value.code == 2
     assert "invalid choice: 'hunter'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["table1", "--seed", "-5"], "argument --seed: --seed must be a whole number from 0 to"),
+    (["render", "--seed", "-1"], "argument --seed: --seed must be a whole number from 0 to "
+                                 "4294967295, got -1"),
+    (["table1", "--noise", "-0.1,0.02"], "argument --noise: noise must be SIGMA_XY,SIGMA_THETA"),
+    (["league", "--evaders", "stochastic_preference"],
+     "--evaders: 'stochastic_preference' needs arguments of its own and cannot play a league; "
+     "allowed: rule_based"),
+])
+def test_bad_seeds_noise_and_unplayable_evaders_give_one_line_naming_the_flag(argv, message,
+                                                                             capsys, tmp_path):
+    try:
+        status = cli.main(argv + ["--out", str(tmp_path / "out")])
+    except SystemExit as exit_:
+        status = exit_.code
+    assert status == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 or err[0].startswith("usage:"), err
+    assert message in err[-1], err

@@ -64,6 +64,10 @@ _REGISTRY = {
     "learned": _learned,
 }
 NAMES = tuple(_REGISTRY)
+# The evaders a chain of games (Table 1, a league) builds by name alone: the stochastic preference
+# evader needs its `preferences` table.
+PLAYABLE_BY_NAME = tuple(name for name in NAMES
+                         if name not in ("stochastic_preference", "stochastic"))
 
 
 def make(name, **kwargs):

@@ -90,13 +90,15 @@ class LeagueConfig:
         object.__setattr__(self, "evaders", tuple(self.evaders))
         object.__setattr__(self, "angles", tuple(float(a) for a in self.angles))
         for what, names, allowed in (("--pursuers", self.pursuers, pursuers.NAMES),
-                                     ("--evaders", self.evaders, evaders.NAMES)):
+                                     ("--evaders", self.evaders, evaders.PLAYABLE_BY_NAME)):
             if not names:
                 raise ValueError(f"{what} must name at least one")
             for name in names:
                 if name not in allowed:
-                    raise ValueError(f"{what}: unknown name {name!r}; allowed: "
-                                     f"{', '.join(allowed)}")
+                    said = (f"{name!r} needs arguments of its own and cannot play a league"
+                            if what == "--evaders" and name in evaders.NAMES
+                            else f"unknown name {name!r}")
+                    raise ValueError(f"{what}: {said}; allowed: {', '.join(allowed)}")
             twice = sorted({n for n in names if names.count(n) > 1})
             if twice:
                 raise ValueError(f"{what} names {', '.join(twice)} twice; name each once")
