@@ -17,7 +17,10 @@ pursuer_kwargs / evader_kwargs, render_mode, width, height, camera), and so are 
 rewards and ends: actions in [-1, 1], observations in real units with the bounds the game
 allows, the learner's side of the zero-sum reward. A real end arrives as `terminated`, the time
 limit as `truncated`; `info` carries "outcome" (None while the game runs) and "winner"
-("pursuer", "evader" or None).
+("pursuer", "evader" or None). Each id's `max_episode_steps` is the game's time limit in control
+cycles (30 s / 0.1 s = 300, `MAX_EPISODE_STEPS`), so Gymnasium's `TimeLimit` and the game
+truncate at the same step; a task_kwargs time limit other than 30 s needs
+`gymnasium.make(..., max_episode_steps=...)` to match.
 
 Seeds: `reset(seed=s)` seeds the environment's `np_random` and starts a new chain (a learning
 pursuer is made afresh); `reset()` plays the chain's next game from `np_random`, and a learning
@@ -27,6 +30,10 @@ pursuer keeps what it learned, as in Table 1's chains.
 import gymnasium
 
 from pursuit_mj import multiagent
+from pursuit_mj.game import scenario
+
+# The game's time limit in control cycles: what each id's TimeLimit counts to.
+MAX_EPISODE_STEPS = round(scenario.TIME_LIMIT_S / scenario.CONTROL_PERIOD_S)
 
 IDS = {}     # id -> (side the learner plays, task)
 for _task in multiagent.TASKS:
@@ -100,7 +107,7 @@ def register():
         if env_id not in gymnasium.registry:
             entry = "InterceptEnv" if side == "pursuer" else "EvadeEnv"
             gymnasium.register(id=env_id, entry_point=f"pursuit_mj.gym:{entry}",
-                               kwargs={"task": task})
+                               kwargs={"task": task}, max_episode_steps=MAX_EPISODE_STEPS)
 
 
 register()

@@ -85,3 +85,27 @@ def test_seeded_resets_repeat_and_unseeded_ones_follow_the_seed():
     second = [env.reset(seed=4)[0], env.reset()[0]]
     assert all(np.array_equal(a, b) for a, b in zip(first, second))
     assert not np.array_equal(first[0], first[1])
+
+
+def test_each_id_carries_the_games_time_limit_as_max_episode_steps():
+    """30 s of 0.1 s cycles: each id's TimeLimit counts to 300, the step the game itself ends
+    on at its time limit; a game played to its end takes at most 300 steps, and a truncation
+    comes at step 300 and no other."""
+    for env_id in EXPECTED:
+        assert gymnasium.spec(env_id).max_episode_steps == registered.MAX_EPISODE_STEPS == 300
+    env = gymnasium.make("pursuit_mj/InterceptDribble-v0")
+    assert isinstance(env, gymnasium.wrappers.TimeLimit) or any(
+        isinstance(w, gymnasium.wrappers.TimeLimit) for w in _wrappers(env))
+    env.reset(seed=0)
+    steps, done = 0, False
+    while not done:
+        _, _, terminated, truncated, info = env.step(np.zeros(2))
+        steps += 1
+        done = terminated or truncated
+    assert steps <= 300 and (not truncated or steps == 300), (steps, info)
+
+
+def _wrappers(env):
+    while hasattr(env, "env"):
+        yield env
+        env = env.env
