@@ -334,7 +334,7 @@ def _league(args):
 def _league_arguments(commands):
     from pursuit_mj import evaders
     from pursuit_mj.experiments import league
-    from pursuit_mj.game import referee
+    from pursuit_mj.game import referee, scenario
 
     defaults = league.LeagueConfig.__dataclass_fields__
     parser = commands.add_parser(
@@ -361,12 +361,12 @@ def _league_arguments(commands):
                         default=defaults["legal"].default,
                         help="the predictive pursuers' legal form (the default; --no-legal: the "
                              "paper's)")
-    parser.add_argument("--legal-prediction", choices=("brake", "hold"),
+    parser.add_argument("--legal-prediction", choices=scenario.LEGAL_PREDICTIONS,
                         default=defaults["legal_prediction"].default,
                         help="what the legal form predicts of the bodies: the brake rule, or "
                              "each action held for the step (docs/scenario.md, The legal "
                              "pursuer)")
-    parser.add_argument("--evader-speed", choices=("estimated", "constant"), default=None,
+    parser.add_argument("--evader-speed", choices=scenario.LEGAL_EVADER_SPEEDS, default=None,
                         help="the speed the legal form predicts E at: the one P's filter "
                              "estimates, or E's top speed (default: the legal form's, "
                              "estimated)")

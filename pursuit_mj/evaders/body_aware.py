@@ -130,12 +130,13 @@ class BodyAwareEvader:
             self._stop_giving_way("rules")
             return command
         speeds, omegas, kinds = self._candidates(command)
-        clear, not_at_fault = self._safe(state, speeds, omegas)
+        motion = self._evader_motion(state.evader, speeds, omegas)
+        clear, not_at_fault = self._safe(state, motion)
         if clear[0]:
             self._stop_giving_way("rules")
             return command
         self.yielded = True
-        end_x, end_y, _ = self._evader_paths(state.evader, speeds, omegas)
+        end_x, end_y = motion[0], motion[1]
         gx, gy = scenario.GOAL_CENTRE_XY_M
         # Going round: the end point nearest the goal's centre, full speed before half; clear
         # of P if it can, else where a contact could only be P's fault (E does not stand and
@@ -193,13 +194,10 @@ class BodyAwareEvader:
         kinds = np.array(["rules"] + [kind for kind, _, r in groups for _ in r])
         return speeds, omegas, kinds
 
-    def _evader_paths(self, e, speeds_mps, omegas_rad_s):
-        """E's predicted (x, y, theta), each (candidates, samples), for each command: its speed
-        ramping from e.v at E's acceleration, its turn rate at once."""
-        return self._evader_motion(e, speeds_mps, omegas_rad_s)[:3]
-
     def _evader_motion(self, e, speeds_mps, omegas_rad_s):
-        """`_evader_paths` and E's speed over each interval (m/s), each (candidates, samples)."""
+        """E's predicted (x, y, theta) and speed over each interval (m/s), each (candidates,
+        samples), for each command: its speed ramping from e.v at E's acceleration, its turn
+        rate at once."""
         interval_mps = _ramped_speeds(e.v, speeds_mps[:, None], self.evader_acceleration_mps2,
                                       self._times_s)
         omegas = np.broadcast_to(omegas_rad_s[:, None], interval_mps.shape)
@@ -227,16 +225,16 @@ class BodyAwareEvader:
                            chase_omega])
         return (*_chained_arcs(p.x, p.y, p.theta, speeds, omegas, t), speeds)
 
-    def _safe(self, state, speeds, omegas):
+    def _safe(self, state, motion):
         """(clear, not_at_fault), bool arrays with one entry per candidate, each with the ball
         kept in: clear where E's grown footprint overlaps P's, against every future of P and at
         every sample, no more than it does now (or than P's own motion would bring onto E left
         where it stands); not_at_fault where, against every future, the first sample beyond
         that has P closing faster than E by more than fault_margin_mps (each one's velocity
         toward the other's centre, as the referee compares them): a contact P drives into,
-        P's fault."""
+        P's fault. motion: `_evader_motion` of the candidates."""
         e, p = state.evader, state.pursuer
-        ex, ey, et, ev = self._evader_motion(e, speeds, omegas)      # (C, S)
+        ex, ey, et, ev = motion                                       # (C, S)
         px, py, pt, pv = self._pursuer_paths(p, e)                    # (F, S)
         depth = footprint.overlap_depth(px[None] - ex[:, None], py[None] - ey[:, None],
                                         et[:, None], pt[None], self._evader_footprint,

@@ -84,7 +84,6 @@ class LeagueConfig:
     def __post_init__(self):
         from pursuit_mj import evaders, pursuers
         from pursuit_mj.game import referee
-        from pursuit_mj.pursuers import legal as legal_mod
 
         object.__setattr__(self, "pursuers", tuple(self.pursuers))
         object.__setattr__(self, "evaders", tuple(self.evaders))
@@ -114,12 +113,13 @@ class LeagueConfig:
         if self.contact is not None and self.contact not in referee.CONTACT_RULES:
             raise ValueError(f"--contact {self.contact!r}: choose one of "
                              f"{', '.join(referee.CONTACT_RULES)}")
-        if self.legal_prediction not in legal_mod.PREDICTIONS:
+        if self.legal_prediction not in scenario.LEGAL_PREDICTIONS:
             raise ValueError(f"--legal-prediction {self.legal_prediction!r}: choose one of "
-                             f"{', '.join(legal_mod.PREDICTIONS)}")
-        if self.evader_speed is not None and self.evader_speed not in legal_mod.EVADER_SPEEDS:
+                             f"{', '.join(scenario.LEGAL_PREDICTIONS)}")
+        if (self.evader_speed is not None
+                and self.evader_speed not in scenario.LEGAL_EVADER_SPEEDS):
             raise ValueError(f"--evader-speed {self.evader_speed!r}: choose one of "
-                             f"{', '.join(legal_mod.EVADER_SPEEDS)}")
+                             f"{', '.join(scenario.LEGAL_EVADER_SPEEDS)}")
         for name in self.evaders:      # a missing weights file is named before anything plays
             study_config.check_evader_kwargs(name, {})
 

@@ -43,6 +43,11 @@ BALL_STOPPED_SPEED_MPS = 0.05
 # the contact feature sampled every LEGAL_CONTACT_SAMPLE_S along each prediction step.
 LEGAL_PURSUER_SPEEDS_MPS = (0.0, 0.75, 1.5)
 LEGAL_CONTACT_SAMPLE_S = 0.1
+# What the legal prediction does with P's and E's bodies (the brake rule, or each action held
+# for the step), and the speed E's virtual actions are predicted at (E's top speed, the paper's
+# constant one, or the speed P's filter estimates): the options' values.
+LEGAL_PREDICTIONS = ("brake", "hold")
+LEGAL_EVADER_SPEEDS = ("constant", "estimated")
 
 # How a game ends (settled).
 CAPTURE_ZONE_DEPTH_M = 0.5

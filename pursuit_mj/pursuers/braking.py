@@ -174,7 +174,9 @@ def _screened(p, e, listed, reach_m):
 
 def _longest_chord(x, y):
     """The longest distance between two successive samples of any path (m)."""
-    return float(np.hypot(np.diff(x, axis=1), np.diff(y, axis=1)).max()) if x.shape[1] > 1 else 0.0
+    if x.shape[1] < 2:
+        return 0.0
+    return float(np.hypot(np.diff(x, axis=1), np.diff(y, axis=1)).max())
 
 
 def _first(flag, samples):

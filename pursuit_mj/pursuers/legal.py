@@ -50,11 +50,10 @@ SPEEDS_MPS = scenario.LEGAL_PURSUER_SPEEDS_MPS
 # P's speed changes at most this fast (m/s^2): measured, 1.5 m/s <-> 0 in 0.37-0.38 s
 # (tests/test_legal_pursuer.py measures it in the simulator).
 ACCELERATION_MPS2 = braking.BRAKING_MPS2
-# What the legal prediction does with P's and E's bodies (module docstring).
-PREDICTIONS = ("brake", "hold")
-# The speed E's virtual actions are predicted at in the legal form: E's top speed (the paper's
-# constant one) or the speed P's filter estimates (clipped to [0, top]).
-EVADER_SPEEDS = ("constant", "estimated")
+# What the legal prediction does with P's and E's bodies (module docstring), and the speed E's
+# virtual actions are predicted at (the speed P's filter estimates is clipped to [0, top]).
+PREDICTIONS = scenario.LEGAL_PREDICTIONS
+EVADER_SPEEDS = scenario.LEGAL_EVADER_SPEEDS
 # Chosen on the tuning set, never on Table 1 (examples/tuning_set.py: the dribble task at ten
 # start angles Table 1 does not use and 200 `random` games, against the body-aware evader; the
 # most wins that are not E's fouls with P's own fouls at most 10 %): with the brake rule, E at
@@ -260,12 +259,13 @@ class LegalPlanner(planner.PlannerBase):
                                               self.evader_actions_rad_s[:, None],
                                               self._times_s[None, :]))
 
-    def _evader_paths(self, start, evader_first_omega=None, speed_mps=None):
+    def _evader_paths(self, start, evader_first_omega=None, speed_mps=None, local=None):
         """Per depth: E's samples, a Paths of (N_d, S) arrays, of every E sequence from E's
         pose `start` (a Paths without samples) at speed_mps (None: E's top speed), E's first
-        action known where evader_first_omega is given."""
+        action known where evader_first_omega is given; local: `_evader_local(speed_mps)`
+        where the caller has it already."""
         speed_mps = self.evader_speed_mps if speed_mps is None else speed_mps
-        local = [self._evader_local(speed_mps)] * self.horizon
+        local = [self._evader_local(speed_mps) if local is None else local] * self.horizon
         if evader_first_omega is not None:
             first = prediction_mod.unicycle(0.0, 0.0, 0.0, speed_mps,
                                         float(evader_first_omega), self._times_s[None, :])
@@ -354,15 +354,17 @@ class LegalPlanner(planner.PlannerBase):
         """(values, sequences) of the P sequences left at the last depth."""
         planner.check_aggregate(aggregate)
         evader_speed_mps = self._evader_speed(evader_speed_mps)
+        evader_local = self._evader_local(evader_speed_mps)
         # The search works in P's frame now: P's first step needs no moving, and distances
         # and overlaps do not depend on the frame; situations are sorted in the world's.
         frame = Frame(pursuer_pose)
         evader_start = frame.pose(evader_pose)
         search = _Search(frame, evader_start,
-                         self._evader_paths(evader_start, evader_first_omega, evader_speed_mps),
+                         self._evader_paths(evader_start, evader_first_omega, evader_speed_mps,
+                                            evader_local),
                          frame.points(self._goal_xy[None, :])[0] * (1.0 / self.payoff.scale_m),
                          float(pursuer_speed_mps), aggregate, evader_first_omega,
-                         evader_speed_mps)
+                         evader_speed_mps, evader_local)
         search.table, search.weights = self._weights(pursuer_pose, evader_pose, probabilities,
                                                      evader_first_omega, aggregate, situation)
         first_step = self.horizon == 1 and aggregate == "expected"
@@ -390,7 +392,7 @@ class LegalPlanner(planner.PlannerBase):
     def _first_step_targets(self, search):
         """E's Targets after its first step, in P's frame."""
         if search.evader_first_omega is None:
-            return self._first_targets(search.evader_start, search.evader_speed_mps)
+            return self._first_targets(search.evader_start, search.evader_local)
         return self._targets(search.evader_paths[0].ends())
 
     def _brake_first_step(self, search):
@@ -563,15 +565,16 @@ class LegalPlanner(planner.PlannerBase):
             weights, (keep.size, weights.shape[1]))
         search.weights = (parent[:, :, None] * search.table[m]).reshape(keep.size, -1)
 
-    def _first_targets(self, e_start, speed_mps):
-        """E's targets after its first step (every virtual action, at speed_mps) from e_start
-        (a pose in P's frame): worked out in E's own frame (once, at E's top speed), then
-        moved."""
-        local_targets = self._local_targets
-        if local_targets is None or speed_mps != self.evader_speed_mps:
-            targets = self._targets(self._evader_local(speed_mps).ends())
+    def _first_targets(self, e_start, local):
+        """E's targets after its first step (every virtual action) from e_start (a pose in P's
+        frame), local E's first step in its own frame (`_evader_local`): worked out there
+        (once, at E's top speed), then moved."""
+        top_speed = local is self._e_local
+        local_targets = self._local_targets if top_speed else None
+        if local_targets is None:
+            targets = self._targets(local.ends())
             local_targets = np.concatenate([targets.intercept_xy, targets.ball_xy])
-            if speed_mps == self.evader_speed_mps:
+            if top_speed:
                 self._local_targets = local_targets
         t0 = float(e_start.theta[0])
         c, s = math.cos(t0), math.sin(t0)
@@ -715,14 +718,16 @@ class LegalPlanner(planner.PlannerBase):
 class _Search:
     """One plan's frame (P's pose now), E's start and its paths per depth in that frame, the
     goal's centre there divided by the payoff's scale, P's speed now (m/s), the aggregate, E's
-    first turn rate where known (rad/s), the speed E is predicted at (m/s), and E's preference
-    table and weights (set by `LegalPlanner._weights`)."""
+    first turn rate where known (rad/s), the speed E is predicted at (m/s) and E's first step
+    at it in E's own frame, and E's preference table and weights (set by
+    `LegalPlanner._weights`)."""
 
     def __init__(self, frame, evader_start, evader_paths, goal, speed_mps, aggregate,
-                 evader_first_omega, evader_speed_mps):
+                 evader_first_omega, evader_speed_mps, evader_local):
         self.frame, self.evader_start, self.evader_paths = frame, evader_start, evader_paths
         self.goal, self.speed_mps, self.aggregate = goal, speed_mps, aggregate
         self.evader_first_omega, self.evader_speed_mps = evader_first_omega, evader_speed_mps
+        self.evader_local = evader_local
         self.table = self.weights = None
 
 
