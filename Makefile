@@ -8,7 +8,7 @@ LOCK := requirements.lock
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: venv lock test demo bench clean
+.PHONY: venv lock test test-fast demo bench clean
 
 venv: $(STAMP)
 
@@ -33,9 +33,17 @@ lock:
 	$(BIN)/uv pip compile pyproject.toml --extra dev --extra cluster --universal --quiet \
 		$(LOCK_FLAGS) --output-file $(LOCK)
 
+# One line per test file with its dots and the share done so far, then the slowest tests
+# (--durations) and why a test was skipped (-rs: the Stable-Baselines3 example without `rl`).
 test: venv
 	$(BIN)/lint-imports
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest --durations=15 -rs
+
+# The same without the tests marked `slow` (the ones that play many games or time the search):
+# a few minutes, for the edit-test loop. CI and `make test` run everything.
+test-fast: venv
+	$(BIN)/lint-imports
+	$(BIN)/python -m pytest -m "not slow" --durations=10 -rs
 
 demo: venv
 	@start=$$(date +%s); \

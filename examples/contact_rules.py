@@ -27,14 +27,16 @@ def play_chain(job):
     """One chain of `games` games at Table 1's angle `angle_index`: a row per game."""
     contact, angle_index, name, games = job
     from estimation import noise
+    from pursuit_mj import suite
     from pursuit_mj.experiments import table1
-    from pursuit_mj.game import play, scenario, suite
+    from pursuit_mj.experiments.study import games
+    from pursuit_mj.game import play, scenario
 
     angle = scenario.TABLE1_START_ANGLES_RAD[angle_index]
     env = suite.load("intercept", "dribble", task_kwargs={
         "start_angle": angle, "contact": contact, "observation_noise": noise.GaussianPose(
             scenario.OBSERVATION_SIGMA_XY_M, scenario.OBSERVATION_SIGMA_THETA_RAD)})
-    pursuer = table1.make_pursuer(name, 1)
+    pursuer = games.make_pursuer(name, horizon=1)
     rows = []
     for index in range(games):
         seed = table1.game_seed(0, angle_index, index)

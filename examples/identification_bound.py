@@ -5,7 +5,7 @@ and against what an offline smoother gets from the same measurements.
 
 Plays the legal self-adaptive pursuer's chains from Table 1's start angles under the default
 rules, on seeds of its own (study seed --seed; Table 1's is 0), and keeps the trajectories.
-Then, over the cycles from 1 s of game time on without P-E contact (`play.identification`'s
+Then, over the cycles from 1 s of game time on without P-E contact (`measures.identification`'s
 contact-free cycles, judged against E's true mean turn rate over each cycle, docs/scenario.md,
 "Identification"), it prints:
 
@@ -28,9 +28,10 @@ from filterpy.common import Q_discrete_white_noise
 from filterpy.kalman import KalmanFilter
 
 from estimation import filters, identification, noise, tracks
-from pursuit_mj import pursuers
+from pursuit_mj import pursuers, suite
 from pursuit_mj.experiments import table1
-from pursuit_mj.game import play, scenario, suite
+from pursuit_mj.experiments.study import measures
+from pursuit_mj.game import play, scenario
 
 SIGMAS = (0.02, 0.01, 0.005, 0.0025)
 # The smoother's sweep: (state size: 2 constant rate, 3 constant turn acceleration; the white
@@ -60,7 +61,7 @@ def scored(trajectories, named):
         observed = np.asarray(trajectory["observed_action"])
         counted = dict(trajectory, observed_action=np.where((observed >= 0) & (guess >= 0),
                                                             guess, -1))
-        n, c = play.identification(counted, contact_free=True)
+        n, c = measures.identification(counted, contact_free=True)
         cycles, correct = cycles + n, correct + c
     return cycles, correct
 

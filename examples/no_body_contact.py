@@ -6,7 +6,7 @@ commands.
     python examples/no_body_contact.py [--games 50] [--exact-vision]
 
 Prints, per mode, the cycles after the first second in which P observed an action, how many
-name E's true motion over the cycle the measurement shows (`play.identification`), the same
+name E's true motion over the cycle the measurement shows (`measures.identification`), the same
 over the cycles without P-E contact in that cycle or the one before, how many name E's
 command, how often E's motion rounds to its command, and P's wins. The games use Table 1's
 seeds, start angles and default noise.
@@ -15,8 +15,11 @@ seeds, start angles and default noise.
 import argparse
 
 from estimation import noise
+from pursuit_mj import suite
 from pursuit_mj.experiments import table1
-from pursuit_mj.game import play, scenario, suite
+from pursuit_mj.experiments.study import measures
+from pursuit_mj.experiments.study.games import make_pursuer
+from pursuit_mj.game import play, scenario
 
 
 def play_chain(games, collide, exact_vision):
@@ -28,14 +31,14 @@ def play_chain(games, collide, exact_vision):
         if exact_vision:
             kwargs["observation_noise"] = noise.Exact()
         env = suite.load("intercept", "dribble", task_kwargs=kwargs)
-        pursuer = table1.make_pursuer("self_adaptive", 1)
+        pursuer = make_pursuer("self_adaptive", horizon=1)
         for number in range(games):
             env.task.seed(table1.game_seed(0, index, number))
             result = play.run_game(env, pursuer)
-            cycles, named = play.identification(result.trajectory)
-            free, free_named = play.identification(result.trajectory, contact_free=True)
-            _, body = play.identification(result.trajectory, truth="command", guess="motion")
-            _, command = play.identification(result.trajectory, truth="command")
+            cycles, named = measures.identification(result.trajectory)
+            free, free_named = measures.identification(result.trajectory, contact_free=True)
+            _, body = measures.identification(result.trajectory, truth="command", guess="motion")
+            _, command = measures.identification(result.trajectory, truth="command")
             for k, value in enumerate((cycles, named, free, free_named, body, command,
                                        int(result.pursuer_won), 1)):
                 totals[k] += value

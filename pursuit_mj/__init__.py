@@ -6,8 +6,10 @@ this in `make test`):
 
 - `world`: the MuJoCo scene (`models/`, shipped as package data), physics read-outs, the robots'
   geometry, the ball's rolling and dribble mechanics;
-- `game` (with `evaders`): the settled rules (`scenario`), the field, the task and its suite,
-  the true game state, one game played to its end (`play`);
+- `game`: the settled rules (`scenario`), the field, the task, the true game state, one game
+  played to its end (`play`);
+- `evaders`: the rule-based evader and the zoo, which read the game state; above them `suite`,
+  the dm_control-style `load`, which looks evaders up by name for the task;
 - `pursuers`: the paper's method step by step, its contrasts and classic steering laws;
 - `experiments`: Table 1, noise studies, benchmarks, rendering and plots; beside it `multiagent`
   (a PettingZoo environment for learners on either side) and `gym` (Gymnasium ids, registered
@@ -15,8 +17,9 @@ this in `make test`):
 - `cli`: the `pursuit-mj` command.
 
 `estimation` (noise models, filters, identification) is a package of its own beside this one and
-knows nothing of MuJoCo. The names below are imported on first use, so `import pursuit_mj` is
-cheap and loads no physics.
+knows nothing of MuJoCo. `import pursuit_mj` imports mujoco and dm_control with GL off (no GL
+library is loaded until a frame is rendered: `world.graphics`); the names below are imported on
+first use.
 """
 
 import importlib
@@ -27,6 +30,8 @@ import os
 if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
     os.environ["MUJOCO_GL"] = "egl"
     os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+# mujoco and dm_control are imported now with GL off; the backend loads with the first frame.
+from pursuit_mj.world import graphics  # noqa: E402,F401
 
 # Public name -> (module, attribute or None for the module itself).
 _LAZY = {
@@ -37,7 +42,7 @@ _LAZY = {
     "GameResult": ("pursuit_mj.game.play", "GameResult"),
     "run_game": ("pursuit_mj.game.play", "run_game"),
     "RuleBasedEvader": ("pursuit_mj.evaders.rule_based", "RuleBasedEvader"),
-    "suite": ("pursuit_mj.game.suite", None),
+    "suite": ("pursuit_mj.suite", None),
     "pursuers": ("pursuit_mj.pursuers", None),
     "evaders": ("pursuit_mj.evaders", None),
     "multiagent": ("pursuit_mj.multiagent", None),

@@ -101,40 +101,64 @@ def positive_int(text):
     return value
 
 
+# render's start angle where --angle is not given (the dribble and shot tasks).
+_RENDER_ANGLE_RAD = 1.0
+
+
 def _render(args):
-    from pursuit_mj import pursuers
-    from pursuit_mj.experiments import render
-    from pursuit_mj.game import suite
+    from pursuit_mj import evaders, pursuers, suite
+    from pursuit_mj.experiments import render, table1
 
-    # Everything the encoder would refuse is checked before the game is played.
+    # Everything the encoder would refuse, and every flag, is checked before the game is played.
     fmt = render.video_format(args.out, args.format)
+    render.check_out_folder(args.out)
     fps = args.fps or (25 if fmt == "gif" else 30)
-    from pursuit_mj.experiments import table1
-
-    for warning in render.check_video(fmt, args.width, args.height, fps) + table1.angle_warnings(
-            [args.angle]):
+    drawn = args.task == "random"
+    if drawn and args.angle is not None:
+        raise UsageError("--angle is E's start angle of --task dribble and shot; --task random "
+                         "draws E's and P's starts from --seed")
+    angle = _RENDER_ANGLE_RAD if args.angle is None else args.angle
+    warnings = render.check_video(fmt, args.width, args.height, fps)
+    for warning in warnings + ([] if drawn else table1.angle_warnings([angle])):
         print(f"pursuit-mj render: warning: {warning}", file=sys.stderr)
     predictive = args.pursuer in pursuers.PREDICTIVE
     if args.legal and not predictive:
         raise UsageError(f"--legal is a form of the predictive pursuers "
                          f"({', '.join(pursuers.PREDICTIVE)}), not of {args.pursuer!r}")
-    env = suite.load("intercept", args.task, task_kwargs={
-        "start_angle": args.angle, "random": args.seed})
+    if args.evader_weights is not None and args.evader != "learned":
+        raise UsageError(f"--evader-weights FILE is the learned evader's: give it with --evader "
+                         f"learned, not --evader {args.evader}")
+    try:
+        evader = evaders.make(args.evader, **(
+            {} if args.evader_weights is None else {"weights": args.evader_weights}))
+    except ValueError as error:      # a weights file missing or not of the learned form
+        raise UsageError(f"--evader-weights: {error}" if args.evader_weights else
+                         str(error)) from None
+    task_kwargs = {"random": args.seed, "evader": evader}
+    if not drawn:
+        task_kwargs["start_angle"] = angle
+    if args.contact is not None:
+        task_kwargs["contact"] = args.contact
+    env = suite.load("intercept", args.task, task_kwargs=task_kwargs)
     from pursuit_mj.experiments.study import games
     pursuer = games.make_pursuer(args.pursuer, env=env, horizon=args.horizon,
                                  **({"legal": True} if args.legal else {}))
-    caption = render.Caption(
-        pursuer=(f"{args.pursuer}{' (legal)' if args.legal else ''}, k = {args.horizon}"
-                 if predictive else args.pursuer),
-        evader=f"{type(env.task.evader).__name__}, {args.task} start", angle_rad=args.angle)
+    # The caption's start heading is read from the game after its reset (the random task's too).
+    caption = render.Caption.of_game(args.pursuer, args.evader, args.task, legal=args.legal,
+                                     horizon=args.horizon, weights=args.evader_weights,
+                                     contact=args.contact)
     recorder = render.FrameRecorder(env.physics, args.camera, args.width, args.height, fps,
                                     caption=caption)
     started = time.perf_counter()
     outcome = render.record_game(env, pursuer, recorder, progress=args.progress)
     path = render.write_video(recorder.frames, args.out, fps, fmt)
-    print(f"{args.task} game at angle {args.angle} rad: {outcome} after "
-          f"{env.physics.time():.1f} s; {len(recorder.frames)} frames -> {path} "
-          f"({time.perf_counter() - started:.1f} s)")
+    (ex, ey, eh), (px, py, ph) = (recorder.start_poses[n] for n in ("evader", "pursuer"))
+    game = (f"random game (drawn from --seed {args.seed}: E at ({ex:.2f}, {ey:.2f}) m heading "
+            f"{eh:.2f} rad, P at ({px:.2f}, {py:.2f}) m heading {ph:.2f} rad)" if drawn else
+            f"{args.task} game at start angle {eh:.2f} rad")
+    rules = f" (contact {args.contact})" if args.contact else ""
+    print(f"{game}{rules}: {render.outcome_text(outcome)} after {env.physics.time():.1f} s; "
+          f"{len(recorder.frames)} frames -> {path} ({time.perf_counter() - started:.1f} s)")
 
 
 def _workers_help():
@@ -145,7 +169,7 @@ def _workers_help():
 
 
 def _table1(args):
-    from pursuit_mj.experiments import table1
+    from pursuit_mj.experiments import protocol, table1
 
     if args.noise is None:
         sigma_xy, sigma_theta = table1.Table1Config.sigma_xy_m, table1.Table1Config.sigma_theta_rad
@@ -155,17 +179,27 @@ def _table1(args):
                                  horizon=args.horizon, sigma_xy_m=sigma_xy,
                                  sigma_theta_rad=sigma_theta, seed=args.seed,
                                  task_kwargs={"contact": args.contact} if args.contact else (),
-                                 pursuer_kwargs={"legal": True} if args.legal else (),
+                                 pursuer_kwargs=dict(protocol.LEGAL_KWARGS) if args.legal
+                                 else (),
                                  evader=args.evader)
     config.study(args.plot_games)               # checks the plot games before anything runs
     for text in config.warnings():
         print(f"pursuit-mj table1: warning: {text}", file=sys.stderr)
-    rows, seconds = table1.run(config, args.out, workers=args.workers, force=args.force,
-                               progress=args.progress, plot_games=args.plot_games,
-                               backend=args.backend, address=args.address)
+    result = table1.play(config, args.out, workers=args.workers, force=args.force,
+                         progress=args.progress, plot_games=args.plot_games,
+                         backend=args.backend, address=args.address)
+    for note in result.notes:
+        print(f"table1: {note}", file=sys.stderr)
     print(open(f"{args.out}/table1.md").read())
-    print(f"table1: {len(rows)} games in {seconds:.1f} s ({args.backend}); results in "
-          f"{args.out}/ ({', '.join(table1.FILES)}, paths/, preferences/)")
+    print(f"table1: {_played_now(result.played, result.wall_s)}, {result.stored} of "
+          f"{config.study().total_games} stored ({args.backend}); results in {args.out}/ "
+          f"({', '.join(table1.FILES)}, paths/, preferences/)")
+
+
+def _played_now(played, wall_s):
+    """'N games played now in T s (R games/s)': what a run played, not what its folder holds."""
+    speed = f" ({played / wall_s:.1f} games/s)" if played and wall_s > 0 else ""
+    return f"{played} games played now in {wall_s:.1f} s{speed}"
 
 
 def _bench(args):
@@ -229,15 +263,17 @@ def _train_evader(args):
         generations=args.generations, population=args.population, sigma0=args.sigma0,
         seed=args.seed, validation_games=args.validation_games, label=args.label)
     result = training.train(config, args.out, workers=args.workers, backend=args.backend,
-                            address=args.address, progress=args.progress)
+                            address=args.address, progress=args.progress, force=args.force)
+    for note in result.notes:
+        print(f"train-evader: {note}", file=sys.stderr)
     last = result.history[-1] if result.history else {}
-    speed = (f"; {result.played} games in {result.wall_s:.1f} s "
-             f"({result.played / result.wall_s:.1f} games/s)" if result.played else
-             "; nothing left to play")
-    print(f"train-evader: {result.generations} of {config.generations} generations done"
-          f"{speed}; last generation: mean E win rate {last.get('mean_fitness', float('nan')):.3f}"
-          f", validation {last.get('validation', float('nan')):.3f}; weights "
-          f"{args.out}/{training.WEIGHTS}, curve {args.out}/{training.CURVE}")
+    print(f"train-evader: {_played_now(result.played, result.wall_s)}, "
+          f"{result.generations} of {config.generations} generations "
+          f"({result.generations * config.games_per_generation} of {config.total_games} games) "
+          f"stored; last generation: mean E win rate "
+          f"{last.get('mean_fitness', float('nan')):.3f}, validation "
+          f"{last.get('validation', float('nan')):.3f}; weights {args.out}/{training.WEIGHTS}, "
+          f"curve {args.out}/{training.CURVE}")
 
 
 def _whole_number(low, what, high=None):
@@ -301,7 +337,8 @@ def _train_evader_arguments(commands):
                         help="what this run is, written into the weights' configuration")
     parser.add_argument("--out", default="results/evader", metavar="DIR",
                         help="the run's directory: checkpoint, weights, history, curve")
-    _run_arguments(parser)
+    _run_arguments(parser, "run even if DIR holds another training's checkpoint (it and the "
+                           "files beside it are moved aside)")
     parser.set_defaults(run=_train_evader)
 
 
@@ -312,15 +349,14 @@ def _league(args):
         pursuers=args.pursuers, evaders=args.evaders, games=args.games, angles=args.angles,
         random_chains=args.random_chains, legal=args.legal,
         legal_prediction=args.legal_prediction, evader_speed=args.evader_speed,
-        contact=args.contact,
-        seed=args.seed, horizon=args.horizon)
+        contact=args.contact, seed=args.seed, horizon=args.horizon,
+        evader_weights=args.evader_weights)
     result = league.run(config, args.out, workers=args.workers, backend=args.backend,
                         address=args.address, force=args.force, progress=args.progress)
     for note in result.notes:
         print(f"league: {note}", file=sys.stderr)
     print(open(f"{args.out}/league.md").read())
-    speed = (f" ({result.played / result.wall_s:.1f} games/s)" if result.played else "")
-    print(f"league: {result.played} games played now in {result.wall_s:.1f} s{speed}, "
+    print(f"league: {_played_now(result.played, result.wall_s)}, "
           f"{result.stored} of {config.total_games} stored; results in {args.out}/ "
           f"({', '.join(league.FILES)}, "
           f"{', '.join(f'{starts}/study.sqlite' for starts in league.STARTS)})")
@@ -350,6 +386,10 @@ def _league_arguments(commands):
     parser.add_argument("--evaders", type=_names, default=defaults["evaders"].default,
                         help="comma-separated evader names, from: "
                         + ", ".join(evaders.PLAYABLE_BY_NAME))
+    parser.add_argument("--evader-weights", default=None, metavar="FILE",
+                        help=f"the {league.LEARNED} evader's weights, an .npz that train-evader "
+                             f"writes (DIR/learned.npz); --evaders must name {league.LEARNED} "
+                             "(default: the shipped weights)")
     parser.add_argument("--games", type=positive_int, default=defaults["games"].default,
                         metavar="N", help="games in a chain (one pursuer and evader object)")
     parser.add_argument("--angles", type=_angles, default=defaults["angles"].default,
@@ -372,7 +412,8 @@ def _league_arguments(commands):
                              "estimated)")
     parser.add_argument("--contact", choices=referee.CONTACT_RULES, default=None,
                         help="the body-contact rule (default: the task's, foul)")
-    parser.add_argument("--horizon", type=_horizon, default=1, help="prediction steps k (1-4)")
+    parser.add_argument("--horizon", type=_horizon, default=defaults["horizon"].default,
+                        help=_horizon_help())
     parser.add_argument("--seed", type=_whole_number(0, "--seed"), default=0,
                         help="the seed every game's seed comes from (0: Table 1's own games on "
                              "its starts)")
@@ -395,10 +436,19 @@ def _noise_pair(text):
 
 
 def _horizon(text):
+    from pursuit_mj.experiments import protocol
+
     value = positive_int(text)
-    if value > 4:
-        raise argparse.ArgumentTypeError(f"the horizon k is 1 to 4, got {value}")
+    if value not in protocol.HORIZONS:
+        raise argparse.ArgumentTypeError(f"the horizon k is {protocol.HORIZONS[0]} to "
+                                         f"{protocol.HORIZONS[-1]}, got {value}")
     return value
+
+
+def _horizon_help():
+    from pursuit_mj.experiments import protocol
+
+    return f"prediction steps k ({protocol.HORIZONS[0]}-{protocol.HORIZONS[-1]})"
 
 
 def _pursuer_names():
@@ -412,6 +462,7 @@ def _build():
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     from pursuit_mj import evaders
+    from pursuit_mj.experiments import protocol
     from pursuit_mj.game import referee, scenario
 
     table1 = commands.add_parser("table1", help="the paper's Table 1 protocol, beside its rows",
@@ -423,9 +474,9 @@ def _build():
                         help="games in a row per start angle")
     table1.add_argument("--angles", type=_angles, default=scenario.TABLE1_START_ANGLES_RAD,
                         help="comma-separated start angles in rad, each once")
-    table1.add_argument("--pursuers", type=_names, default=("self_adaptive", "equal_preference"),
+    table1.add_argument("--pursuers", type=_names, default=protocol.PAIRED,
                         help="comma-separated pursuer names, from: " + ", ".join(_pursuer_names()))
-    table1.add_argument("--horizon", type=_horizon, default=1, help="prediction steps k (1-4)")
+    table1.add_argument("--horizon", type=_horizon, default=protocol.HORIZON, help=_horizon_help())
     table1.add_argument("--noise", type=_noise_pair, default=None,
                         help="observation noise SIGMA_XY,SIGMA_THETA in m, rad (default: "
                              f"{scenario.OBSERVATION_SIGMA_XY_M:g},"
@@ -433,7 +484,7 @@ def _build():
     table1.add_argument("--contact", choices=referee.CONTACT_RULES, default=None,
                         help="the body-contact rule (docs/scenario.md, Body contact; default: "
                              "the task's, foul)")
-    table1.add_argument("--evader", choices=evaders.PLAYABLE_BY_NAME, default="rule_based",
+    table1.add_argument("--evader", choices=evaders.PLAYABLE_BY_NAME, default=protocol.EVADER,
                         help="E (default: the rule-based evader, the paper's)")
     table1.add_argument("--legal", action="store_true",
                         help="the predictive pursuers' legal form (speeds x turn rates and the "
@@ -460,7 +511,14 @@ def _build():
     _train_evader_arguments(commands)
     _league_arguments(commands)
 
-    bench = commands.add_parser("bench", help="the benchmarks: speed against the physics limit")
+    bench = commands.add_parser(
+        "bench", help="the benchmarks: speed against the physics limit",
+        description="Measure what makes studies cheap, each figure a median of repeated "
+        "timings: the physics' real-time factor (bare mj_step, the limit) and the closed "
+        "loop's share of it, an environment step against bare physics, P's decision time for "
+        "each horizon k (the paper's form and the legal one), the filter's update, headless "
+        "frames a second, a short Table 1 and a study's scaling over workers; printed as a "
+        "table with each figure beside its target (or as one JSON object).")
     bench.add_argument("--json", action="store_true", help="one JSON object on stdout")
     bench.add_argument("--quick", action="store_true",
                        help="a smoke test of every measurement (CI), not the figures: no targets "
@@ -471,17 +529,44 @@ def _build():
     _progress_argument(bench)
     bench.set_defaults(run=_bench)
 
-    render = commands.add_parser("render", help="render one game to MP4 or GIF, headless")
-    render.add_argument("--task", default="dribble", choices=("dribble", "shot", "random"))
-    render.add_argument("--angle", type=float, default=1.0, help="E's start angle, rad")
+    from pursuit_mj.experiments import render as render_module
+
+    cameras = render_module.cameras()
+    render = commands.add_parser(
+        "render", help="render one game to MP4 or GIF, headless",
+        description="Play one game and write it to a video (MP4 or GIF), headless: from the "
+        "play camera (straight down, following P, E and the ball) or one of the scene's, with "
+        "a caption naming the players, E's start heading as played, the time and the outcome, "
+        "and a ring round the ball. Everything is checked before the game is played; the "
+        "video's folder must exist.")
+    render.add_argument("--task", default=scenario.TABLE1_TASK, choices=scenario.TASKS,
+                        help="the game's start: E dribbling at --angle, E's shot along it, or "
+                             "starts drawn from --seed")
+    render.add_argument("--angle", type=float, default=None,
+                        help=f"E's start angle of the dribble and shot tasks, rad (default: "
+                             f"{_RENDER_ANGLE_RAD}; the random task draws it)")
     render.add_argument("--pursuer", default="self_adaptive", choices=_pursuer_names(),
                         metavar="NAME", help="one of: " + ", ".join(_pursuer_names()))
-    render.add_argument("--horizon", type=_horizon, default=1, help="prediction steps k (1-4)")
+    render.add_argument("--evader", choices=evaders.PLAYABLE_BY_NAME, default="rule_based",
+                        metavar="NAME", help="E, one of: " + ", ".join(evaders.PLAYABLE_BY_NAME)
+                        + " (default: the rule-based evader, the paper's)")
+    render.add_argument("--evader-weights", default=None, metavar="FILE",
+                        help="the learned evader's weights (the learned.npz that train-evader "
+                             "writes; only with --evader learned; default: the shipped ones)")
+    render.add_argument("--contact", choices=referee.CONTACT_RULES, default=None,
+                        metavar="RULE", help="the body-contact rule, one of: "
+                        + ", ".join(referee.CONTACT_RULES) + " (docs/scenario.md, Body contact;"
+                        " default: the task's, foul)")
+    render.add_argument("--horizon", type=_horizon, default=protocol.HORIZON,
+                        help=_horizon_help())
     render.add_argument("--legal", action="store_true",
                         help="a predictive pursuer's legal form (default: the paper's form)")
-    render.add_argument("--camera", default="overview")
-    render.add_argument("--width", type=positive_int, default=640)
-    render.add_argument("--height", type=positive_int, default=480)
+    render.add_argument("--camera", default=render_module.PLAY_CAMERA, choices=cameras,
+                        help=f"{render_module.PLAY_CAMERA}: straight down, following P, E "
+                             "and the ball; the scene's own: overview, the whole field from "
+                             "above; broadcast, from the side")
+    render.add_argument("--width", type=positive_int, default=640, help="pixels")
+    render.add_argument("--height", type=positive_int, default=480, help="pixels")
     render.add_argument("--fps", type=positive_int, default=None,
                         help="frames per second of game time (default: 30 for MP4, 25 for GIF; "
                              "a GIF takes at most 50)")
@@ -489,7 +574,8 @@ def _build():
                         help="default: from the --out suffix (.mp4 or .gif)")
     render.add_argument("--seed", type=_whole_number(0, "--seed", 2**32 - 1), default=0,
                         help="the game's seed (numpy's range: 0 to 2**32 - 1)")
-    render.add_argument("--out", default="results/game.mp4", help="the video file (.mp4 or .gif)")
+    render.add_argument("--out", default="results/game.mp4", metavar="FILE",
+                        help="the video file (.mp4 or .gif), in a folder that exists")
     _progress_argument(render)
     render.set_defaults(run=_render)
     return parser

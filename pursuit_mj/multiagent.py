@@ -40,7 +40,8 @@ E's view goes through its own copies of the task's noise model (`observation_noi
 draws of its own. `_fresh` is 1 when a measurement arrived this cycle (else the last one is
 repeated), `_delay` its age in control cycles.
 
-Bounds are what the game allows: a robot stays within the field grown by the farthest either
+Bounds are what the game allows (`game.observation_bounds`, which also bounds the task's own
+observation spec): a robot stays within the field grown by the farthest either
 robot drives in the time limit (speed limit x time limit, + 1 m); the ball within the field grown
 by one cycle at its top speed (+ 0.5 m), as the game ends when it leaves; speeds and turn rates
 within both robots' wheel-driven top speeds added (a push adds the other's to a robot's own);
@@ -67,16 +68,14 @@ viewer) where a display exists.
 
 import collections
 import copy
-import math
 import os
 
 import numpy as np
 import pettingzoo
 from gymnasium import logger, spaces
 
-from estimation import noise
-from pursuit_mj import evaders, pursuers
-from pursuit_mj.game import intercept, scenario, suite
+from pursuit_mj import evaders, pursuers, suite
+from pursuit_mj.game import intercept, observation_bounds
 from pursuit_mj.game.game_state import EvaderCommand
 
 AGENTS = ("pursuer", "evader")
@@ -98,8 +97,6 @@ EVADER_OBSERVATION_SIZES = collections.OrderedDict([
 STATE_SIZES = collections.OrderedDict([
     ("pursuer", 5), ("evader", 5), ("ball", 4), ("evader_has_ball", 1), ("time", 1)])
 
-_ROBOT_MARGIN_M = 1.0
-_BALL_MARGIN_M = 0.5
 _STOP = EvaderCommand(0.0, 0.0)
 
 
@@ -204,41 +201,9 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
 
     def _spaces(self):
         task = self.game.task
-        cycle_s = self.game.control_timestep()
-        reach = max(task.pursuer_speed_mps, task.evader_speed_mps) * task.time_limit_s \
-            + _ROBOT_MARGIN_M
-        ball_reach = max(task.shot_speed_mps, task.pursuer_speed_mps, task.evader_speed_mps) \
-            * cycle_s + _BALL_MARGIN_M
-        geometry = [self.game.physics.geometry(name) for name in AGENTS]
-        top_speed = sum(g.max_wheel_speed_rad_s * g.wheel_radius_m for g in geometry)
-        top_rate = sum(2.0 * g.max_wheel_speed_rad_s * g.wheel_radius_m / g.track_m
-                       for g in geometry)
-        delay = _max_delay_cycles(task.observation_noise, task.time_limit_s / cycle_s)
-        length, width = scenario.FIELD_LENGTH_M, scenario.FIELD_WIDTH_M
-        bounds = {
-            "pose": ([-reach, -reach, -math.pi], [length + reach, width + reach, math.pi]),
-            "velocity": ([-top_speed, -top_rate], [top_speed, top_rate]),
-            "ball_position": ([-ball_reach, -ball_reach],
-                              [length + ball_reach, width + ball_reach]),
-            # At least 1: a bound equal to its low would say the entry carries nothing.
-            "fresh": ([0.0], [1.0]), "delay": ([0.0], [float(max(delay, 1))]),
-            "evader_has_ball": ([0.0], [1.0]), "time": ([0.0], [task.time_limit_s]),
-        }
-
-        def box(sizes):
-            low, high = [], []
-            for key, size in sizes.items():
-                kind = next((k for k in ("fresh", "delay", "ball_position", "pose", "velocity",
-                                         "evader_has_ball", "time") if key.endswith(k)), None)
-                if kind is None or len(bounds[kind][0]) != size:
-                    raise ValueError(f"no bounds known for the observation entry {key!r} "
-                                     f"({size} numbers)")
-                low += bounds[kind][0]
-                high += bounds[kind][1]
-            return np.array(low), np.array(high)
-
-        self._bounds = {"pursuer": box(PURSUER_OBSERVATION_SIZES),
-                        "evader": box(EVADER_OBSERVATION_SIZES)}
+        bounds = observation_bounds.by_kind(task, self.game.physics, self.game.control_timestep())
+        self._bounds = {"pursuer": observation_bounds.box(bounds, PURSUER_OBSERVATION_SIZES),
+                        "evader": observation_bounds.box(bounds, EVADER_OBSERVATION_SIZES)}
         self._observation_spaces = {agent: spaces.Box(*self._bounds[agent], dtype=np.float64)
                                     for agent in self.possible_agents}
         sizes = {"pursuer": 2, "evader": 3 if self.evader_shot == "action" else 2}
@@ -247,12 +212,10 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
         # PettingZoo's customary dicts, the same objects as the methods give.
         self.observation_spaces = dict(self._observation_spaces)
         self.action_spaces = dict(self._action_spaces)
-        ball_speed = max(task.shot_speed_mps, top_speed)
         robot = [bounds["pose"][i] + bounds["velocity"][i] for i in (0, 1)]
-        self._state_bounds = (
-            np.array(robot[0] * 2 + bounds["ball_position"][0] + [-ball_speed] * 2 + [0.0, 0.0]),
-            np.array(robot[1] * 2 + bounds["ball_position"][1] + [ball_speed] * 2
-                     + [1.0, task.time_limit_s]))
+        self._state_bounds = tuple(
+            np.array(robot[i] * 2 + bounds["ball_position"][i] + bounds["ball_velocity"][i]
+                     + bounds["evader_has_ball"][i] + bounds["time"][i]) for i in (0, 1))
         self.state_space = spaces.Box(*self._state_bounds, dtype=np.float64)
 
     # Episode --------------------------------------------------------------------------------
@@ -476,18 +439,6 @@ class _EvaderSeat:
 
     def __call__(self, state):
         return self.command if self.policy is None else self.policy(state)
-
-
-def _max_delay_cycles(model, game_cycles):
-    """The largest delay in control cycles that `model` can report: its latency for the
-    estimation package's models, the game's length in cycles for a stage of any other kind."""
-    if isinstance(model, noise.Composed):
-        return sum(_max_delay_cycles(stage, game_cycles) for stage in model.stages)
-    if isinstance(model, noise.Latency):
-        return model.n_cycles
-    if type(model) in (noise.Exact, noise.GaussianPose, noise.Dropout, noise.Outliers):
-        return 0
-    return int(math.ceil(game_cycles))
 
 
 def _check_choice(name, value, allowed):

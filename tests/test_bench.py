@@ -20,6 +20,7 @@ def quick_json():
     return bench.to_json(bench.run(quick=True))
 
 
+@pytest.mark.slow
 def test_every_figure_is_measured_and_the_json_is_valid(quick_json):
     results = json.loads(quick_json)
     assert KEYS <= set(results)
@@ -70,6 +71,7 @@ def test_only_takes_the_json_keys_and_the_measurement_names(capsys):
     assert "unknown figure(s) physics; valid: " in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_the_pruned_k4_search_agrees_with_the_exhaustive_one():
     """The benchmark's figure is on 200 sampled states (README); CI checks 12."""
     assert timing.pruned_agreement(samples=12) >= 11 / 12
@@ -83,8 +85,8 @@ def test_the_physics_limit_steps_each_cycle_of_the_game_bit_for_bit():
     import mujoco
     import numpy as np
 
-    from pursuit_mj import pursuers
-    from pursuit_mj.game import play, suite
+    from pursuit_mj import pursuers, suite
+    from pursuit_mj.game import play
 
     class Copies:
         def __init__(self, pursuer, data):

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from estimation import noise
-from pursuit_mj import evaders, pursuers
+from pursuit_mj import evaders, pursuers, suite
 from pursuit_mj.evaders.body_aware import BodyAwareEvader
 from pursuit_mj.evaders.rule_based import RuleBasedEvader
-from pursuit_mj.game import play, suite
+from pursuit_mj.game import play
 from pursuit_mj.game.game_state import BallState, EvaderCommand, GameState, RobotState
 from pursuit_mj.world import footprint, robot
 
@@ -197,6 +197,7 @@ def test_a_look_ahead_of_zero_says_what_is_allowed():
         BodyAwareEvader(horizon_s=0.0)
 
 
+@pytest.mark.slow
 def test_it_does_not_give_way_for_ever_to_a_p_that_chases_it():
     """Against the legal self-adaptive pursuer that predicts E at its estimated speed, a P
     close behind E leaves nothing clear of every future of P: an E that gave way for as long

@@ -9,7 +9,7 @@ import pytest
 from exact_views import exact_ball_filter, exact_filter
 from paths_by_hand import e_path, p_path, speed, travelled
 
-from pursuit_mj import pursuers, run_game
+from pursuit_mj import RuleBasedEvader, pursuers, run_game
 from pursuit_mj.game import features, intercept, scenario
 from pursuit_mj.game.game_state import EvaderCommand
 from pursuit_mj.pursuers import braking, contact, legal
@@ -125,7 +125,7 @@ def test_the_pursuer_passes_es_estimated_speed_only_where_asked():
     constant = pursuers.make("equal_preference", legal=True, evader_speed="constant", **FAST)
     assert estimated.evader_speed == legal.DEFAULT_EVADER_SPEED == "estimated"
     assert pursuers.make("equal_preference", **FAST).evader_speed == "constant"
-    env = intercept.dribble(start_angle=0.4, random=0)
+    env = intercept.dribble(evader=RuleBasedEvader(), start_angle=0.4, random=0)
     for pursuer in (estimated, constant):
         run_game(env, pursuer)
     assert "evader_speed_mps" in estimated._own and "evader_speed_mps" not in constant._own
@@ -222,6 +222,7 @@ def test_a_bad_braking_limit_or_reaction_time_is_refused_naming_it(name, value):
 
 def test_the_planner_asks_the_referees_fault_margin():
     pursuer = pursuers.make("equal_preference", legal=True, **FAST)
-    env = intercept.dribble(start_angle=0.4, random=0, fault_margin_mps=0.3)
+    env = intercept.dribble(evader=RuleBasedEvader(), start_angle=0.4, random=0,
+                            fault_margin_mps=0.3)
     run_game(env, pursuer)
     assert pursuer.planner.brake_rule.fault_margin_mps == 0.3

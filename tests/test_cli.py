@@ -58,8 +58,9 @@ def test_one_flag_vocabulary_across_sub_commands():
 
 
 def test_the_oracle_is_built_with_the_environment_it_plays_in():
+    from pursuit_mj import suite
     from pursuit_mj.experiments.study import games
-    from pursuit_mj.game import play, suite
+    from pursuit_mj.game import play
 
     env = suite.load("intercept", "dribble", task_kwargs={"start_angle": 1.0, "random": 0})
     pursuer = games.make_pursuer("oracle", env=env, horizon=1)
@@ -96,3 +97,16 @@ def test_bad_seeds_noise_and_unplayable_evaders_give_one_line_naming_the_flag(ar
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 or err[0].startswith("usage:"), err
     assert message in err[-1], err
+
+
+@pytest.mark.parametrize("name", ("table1", "noise-study", "league", "train-evader"))
+def test_every_run_command_shares_the_run_vocabulary(name):
+    """The commands that play many games each take --workers, --backend, --address, --out,
+    --force and --no-progress (the README's shared vocabulary), --force off by default."""
+    parser = _sub_parsers()[name]
+    options = {o for a in parser._actions for o in a.option_strings}
+    assert {"--workers", "--backend", "--address", "--out", "--force",
+            "--no-progress"} <= options, name
+    args = parser.parse_args(["--out", "x"] + (["s.toml"] if name == "noise-study" else []))
+    assert args.force is False and parser.parse_args(
+        ["--force"] + (["--out", "x", "s.toml"] if name == "noise-study" else [])).force is True

@@ -4,9 +4,8 @@ import numpy as np
 import pytest
 
 from estimation import filters, noise
-from pursuit_mj import EvaderCommand, GameState, RuleBasedEvader, pursuers, run_game
+from pursuit_mj import EvaderCommand, GameState, RuleBasedEvader, pursuers, run_game, suite
 from pursuit_mj.game.game_state import BallState, RobotState
-from pursuit_mj.game import suite
 
 
 def test_tasks_dm_control_style(tmp_path):

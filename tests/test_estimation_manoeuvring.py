@@ -52,6 +52,7 @@ def figures(name, sigma, runs, segment_s=(1.0, 2.0), seed=2000, **kwargs):
     return result
 
 
+@pytest.mark.slow
 def test_the_imm_meets_the_manoeuvring_targets():
     fd = figures("finite_difference", 0.03, 30)
     imm = figures("ctrv_imm", 0.03, 30)
@@ -62,6 +63,7 @@ def test_the_imm_meets_the_manoeuvring_targets():
     assert np.all(np.diag(C) >= 0.5 * C.sum(axis=1))      # every action mostly identified as itself
 
 
+@pytest.mark.slow
 def test_the_default_filter_meets_the_targets_on_short_manoeuvres():
     # Every constant-turn segment lasts 1.5 s, so identification (from 1 s in) scores its last
     # five cycles; other seeds than the 1-2 s tracks'.
@@ -94,10 +96,12 @@ def test_a_single_ukf_trades_identification_against_turn_rate_error():
 
 
 @pytest.mark.parametrize("name", ["ctrv_imm", "ctrv_ukf"])
+@pytest.mark.slow
 def test_with_noise_a_hundred_times_smaller_identification_is_right(name):
     assert figures(name, 0.0003, 20)["identified"] >= 0.99
 
 
+@pytest.mark.slow
 def test_figures_at_five_centimetres():
     fd, imm = figures("finite_difference", 0.05, 20), figures("ctrv_imm", 0.05, 20)
     figures("ctrv_ukf", 0.05, 20)

@@ -53,6 +53,7 @@ def figures(name, runs=20, seed=5000):
 
 
 @pytest.mark.parametrize("name", ["ctrv_imm", "ctrv_ukf"])
+@pytest.mark.slow
 def test_smoothing_by_one_cycle_lowers_the_turn_rate_error_and_stays_consistent(name):
     f = figures(name)
     assert f["lag1"]["omega_rmse"] < 0.8 * f["causal"]["omega_rmse"]

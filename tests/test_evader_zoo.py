@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from estimation import noise
-from pursuit_mj import evaders
-from pursuit_mj.game import play, scenario, suite
+from pursuit_mj import evaders, suite
+from pursuit_mj.game import play, scenario
 
 
 def _play(evader, seconds, **task_kwargs):
@@ -31,6 +31,25 @@ def test_the_zoo_is_registered_beside_the_first_three():
     for name in ("feint", "line_runner", "switcher", "foul_aware"):
         evader = evaders.make(name)
         assert callable(evader) and callable(evader.reset)
+
+
+def test_the_registry_is_one_table_of_modules_and_classes():
+    import importlib
+    import re
+
+    for name in evaders.NAMES:
+        cls = evaders.evader_class(name)
+        assert cls.__module__.startswith("pursuit_mj.evaders.")
+        assert getattr(importlib.import_module(cls.__module__), cls.__name__) is cls
+    assert evaders.evader_class("stochastic") is evaders.evader_class("stochastic_preference")
+    assert evaders.PLAYABLE_BY_NAME == tuple(n for n in evaders.NAMES
+                                             if n not in ("stochastic", "stochastic_preference"))
+    assert type(evaders.make("line_runner", side="left")).__name__ == "LineRunnerEvader"
+    for bad in ("nobody", None, ["feint"]):
+        with pytest.raises(ValueError, match=re.escape(f"unknown evader {bad!r}; valid names: "
+                                                      "rule_based, stochastic_preference, "
+                                                      "stochastic, potential_field, feint")):
+            evaders.make(bad)
 
 
 # P ahead of E, within the feint's trigger range and far enough that they never touch.

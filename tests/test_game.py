@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from estimation import filters, noise
-from pursuit_mj import evaders, pursuers
+from pursuit_mj import evaders, pursuers, suite
 from pursuit_mj.evaders.potential_field import PotentialFieldEvader
 from pursuit_mj.evaders.stochastic import StochasticPreferenceEvader
-from pursuit_mj.game import intercept, play, scenario, situations, suite
+from pursuit_mj.game import intercept, play, scenario, situations
 from pursuit_mj.game.game_state import BallState, GameState, RobotState
 
 

@@ -1,11 +1,12 @@
-"""In-game identification (play.identification): P's observed action judged against E's true
+"""In-game identification (measures.identification): P's observed action judged against E's true
 mean turn rate over the cycle the measurement shows, with E's command beside it."""
 
 import numpy as np
 import pytest
 
-from pursuit_mj import pursuers
-from pursuit_mj.game import play, scenario, suite
+from pursuit_mj import pursuers, suite
+from pursuit_mj.experiments.study import measures
+from pursuit_mj.game import play, scenario
 
 V = scenario.EVADER_VIRTUAL_ACTIONS_RAD_S
 INDEX = {round(float(w), 1): i for i, w in enumerate(V)}
@@ -29,18 +30,18 @@ def synthetic():
 def test_identification_against_true_motion_by_hand():
     t = synthetic()
     # Observed 1.0, 0.8, 0.4, 0.6, -1.0, -0.8 against motion 1.0, 1.0, 0.4, 0.4, -1.0, -1.0.
-    assert play.identification(t, after_s=None) == (6, 3)
+    assert measures.identification(t, after_s=None) == (6, 3)
     # ... and against the command 1.0, 1.0, 0.4, 0.6, -1.0, -1.0.
-    assert play.identification(t, after_s=None, truth="command") == (6, 4)
+    assert measures.identification(t, after_s=None, truth="command") == (6, 4)
     # From 0.25 s of game time on: rows 3 to 6.
-    assert play.identification(t, after_s=0.25) == (4, 2)
-    assert play.identification(t, after_s=0.25, truth="command") == (4, 3)
+    assert measures.identification(t, after_s=0.25) == (4, 2)
+    assert measures.identification(t, after_s=0.25, truth="command") == (4, 3)
     # The contact at the end of row 2's cycle drops the cycles ending at rows 3 and 4 (that
     # cycle, and the one after it, whose cycle before had contact).
-    assert play.identification(t, after_s=None, contact_free=True) == (4, 2)
+    assert measures.identification(t, after_s=None, contact_free=True) == (4, 2)
     # E's body showed its command except in row 3's cycle.
-    assert play.identification(t, after_s=None, truth="command", guess="motion") == (6, 5)
-    assert play.identification(t, after_s=None, guess="motion") == (6, 6)
+    assert measures.identification(t, after_s=None, truth="command", guess="motion") == (6, 5)
+    assert measures.identification(t, after_s=None, guess="motion") == (6, 6)
 
 
 def test_identification_with_latency_judges_the_cycle_shown():
@@ -48,30 +49,30 @@ def test_identification_with_latency_judges_the_cycle_shown():
     # One cycle of latency: row i's measurement shows row i - 1, so the same observations one
     # row later are judged against the same motion (the last cycle is not yet seen).
     late = dict(t, observed_action=np.r_[-1, t["observed_action"][:-1]])
-    assert play.identification(late, after_s=None, latency_cycles=1) == (5, 3)
-    assert play.identification(late, after_s=None, latency_cycles=1, truth="command") == (5, 4)
+    assert measures.identification(late, after_s=None, latency_cycles=1) == (5, 3)
+    assert measures.identification(late, after_s=None, latency_cycles=1, truth="command") == (5, 4)
     # Read without the latency, the commands of rows 1..5 are judged against those of 2..6.
-    assert play.identification(late, after_s=None, truth="command") == (5, 2)
+    assert measures.identification(late, after_s=None, truth="command") == (5, 2)
 
 
 def test_identification_bad_arguments_raise_naming_them():
     t = synthetic()
     with pytest.raises(ValueError, match="truth"):
-        play.identification(t, truth="oracle")
+        measures.identification(t, truth="oracle")
     with pytest.raises(ValueError, match="guess"):
-        play.identification(t, guess="body")
+        measures.identification(t, guess="body")
     with pytest.raises(ValueError, match="latency_cycles"):
-        play.identification(t, latency_cycles=-1)
-    assert play.identification({"observed_action": np.array([-1]), "evader_pose":
+        measures.identification(t, latency_cycles=-1)
+    assert measures.identification({"observed_action": np.array([-1]), "evader_pose":
                                 np.zeros((1, 3)), "time": np.zeros(1)}) == (0, 0)
 
 
 def test_identification_on_a_real_game():
     env = suite.load("intercept", "dribble", task_kwargs={"start_angle": 0.0, "random": 0})
     t = play.run_game(env, pursuers.make("self_adaptive")).trajectory
-    cycles, correct = play.identification(t)
-    free_cycles, free_correct = play.identification(t, contact_free=True)
-    command_cycles, command_correct = play.identification(t, truth="command")
+    cycles, correct = measures.identification(t)
+    free_cycles, free_correct = measures.identification(t, contact_free=True)
+    command_cycles, command_correct = measures.identification(t, truth="command")
     assert cycles > 0 and command_cycles == cycles and free_cycles <= cycles
     # The truth is the heading's change over the cycle shown, by hand from the poses.
     observed, theta = t["observed_action"], t["evader_pose"][:, 2]
@@ -108,7 +109,7 @@ def test_the_identification_bound_example_ranks_vision_and_the_smoother():
     trajectories = example.play_games(1, seed=1)
     assert len(trajectories) == len(scenario.TABLE1_START_ANGLES_RAD)
     own = example.scored(trajectories, [t["observed_action"] for t in trajectories])
-    assert own == tuple(map(sum, zip(*(play.identification(t, contact_free=True)
+    assert own == tuple(map(sum, zip(*(measures.identification(t, contact_free=True)
                                       for t in trajectories))))
     rng = np.random.default_rng(0)
     coarse = example.scored(trajectories, example.imm_named(trajectories, 0.02, rng))
@@ -125,6 +126,7 @@ BOUND_SMOOTHER = (2, 10.0)
 BOUND_TOLERANCE_PERCENT = 3.0
 
 
+@pytest.mark.slow
 def test_the_in_game_imm_identifies_within_3_points_of_the_whole_game_smoother():
     """The in-game IMM names E's action within 3 percentage points of what the whole-game
     smoother of the measured heading (`BOUND_SMOOTHER`) names from the same games' own

@@ -225,6 +225,7 @@ def test_league_help_shows_the_defaults(capsys):
     assert "(default: 50)" in text and "(default: rule_based,learned)" in text
 
 
+@pytest.mark.slow
 def test_a_league_and_a_training_on_ray_give_what_the_process_pool_gives(played, tmp_path,
                                                                           monkeypatch):
     ray = pytest.importorskip("ray", reason="the ray backend needs the cluster extra")

@@ -13,11 +13,11 @@ import zipfile
 import numpy as np
 import pytest
 
-from pursuit_mj import cli, evaders, pursuers
+from pursuit_mj import cli, evaders, pursuers, suite
 from pursuit_mj.evaders import learned
 from pursuit_mj.evaders.rule_based import RuleBasedEvader
 from pursuit_mj.experiments import training
-from pursuit_mj.game import play, suite
+from pursuit_mj.game import play
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 TINY = dict(games_per_candidate=2, population=4, validation_games=2, seed=3, label="a CI run")
@@ -159,6 +159,7 @@ def test_a_tiny_training_records_its_curve_and_gives_weights_that_play(trained):
     assert _game(evader, seed=2, pursuer="equal_preference").trajectory["time"].size > 0
 
 
+@pytest.mark.slow
 def test_a_resumed_training_equals_an_uninterrupted_one_bit_for_bit(trained, tmp_path):
     config, out, result = trained
     # Killed between generations: the first generation's checkpoint is all there is.
@@ -177,6 +178,7 @@ def test_a_resumed_training_equals_an_uninterrupted_one_bit_for_bit(trained, tmp
     assert again.played == 0
 
 
+@pytest.mark.slow
 def test_a_killed_training_resumes_to_the_uninterrupted_run(trained, tmp_path):
     """SIGKILL to train-evader's process group once a checkpoint is written; the run started
     again on its directory ends where the uninterrupted one does, bit for bit."""

@@ -12,9 +12,9 @@ import pytest
 from exact_views import exact_ball_filter, exact_filter  # noqa: E402
 
 from estimation import noise
-from pursuit_mj import pursuers
+from pursuit_mj import pursuers, suite
 from pursuit_mj.evaders.stochastic import StochasticPreferenceEvader
-from pursuit_mj.game import pitch, play, scenario, suite
+from pursuit_mj.game import pitch, play, scenario
 from pursuit_mj.game.game_state import BallState, GameState, RobotState
 from pursuit_mj.pursuers import prediction, predictive
 from pursuit_mj.world import robot
@@ -115,6 +115,7 @@ def total_variation(p, q):
     return 0.5 * np.abs(np.asarray(p) - np.asarray(q)).sum(axis=-1)
 
 
+@pytest.mark.slow
 def test_learned_preference_converges_to_the_evaders_own():
     rng = np.random.default_rng(2024)
     truth = rng.dirichlet(np.ones(scenario.NUM_ACTIONS), size=108)

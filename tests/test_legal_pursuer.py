@@ -11,7 +11,7 @@ from exact_views import exact_ball_filter, exact_filter
 from paths_by_hand import e_path as _e_path
 from paths_by_hand import p_path as _p_path
 
-from pursuit_mj import pursuers
+from pursuit_mj import RuleBasedEvader, pursuers
 from pursuit_mj.game import capture_zone, features, intercept, scenario
 from pursuit_mj.pursuers import contact, decision, legal, timing
 from pursuit_mj.world import robot, scene
@@ -103,7 +103,7 @@ def test_the_planner_follows_the_capture_zone_it_is_given():
     narrow = planner.sequence_values(p, e, pursuer_speed_mps=1.5)
     assert np.all(narrow <= scenario_values + 1e-12) and np.any(narrow < scenario_values - 0.1)
     pursuer = pursuers.make("equal_preference", legal=True, **FAST)
-    env = intercept.dribble(capture_zone_depth_m=0.8)
+    env = intercept.dribble(evader=RuleBasedEvader(), capture_zone_depth_m=0.8)
     pursuer.use_referee(env.task.referee)
     assert pursuer.planner.capture_zone.depth_m == 0.8
 
@@ -159,7 +159,7 @@ def test_the_predicted_stop_from_full_speed_brakes_at_the_acceleration_limit():
 
 
 def test_the_acceleration_limit_is_what_the_simulator_does():
-    env = intercept.dribble(start_angle=math.pi / 2)
+    env = intercept.dribble(evader=RuleBasedEvader(), start_angle=math.pi / 2)
     geometry = robot.default_geometry("pursuer")
     env.reset()
     speeds = []
@@ -255,7 +255,7 @@ def test_the_beams_bounds_choose_as_working_out_every_child(aggregate):
 
 def test_every_predictive_pursuer_plays_its_legal_form():
     obs = dm_env.restart(observation(p=(6.2, 2.6, math.pi), speed=1.0))
-    env = intercept.dribble(start_angle=0.4, random=0)
+    env = intercept.dribble(evader=RuleBasedEvader(), start_angle=0.4, random=0)
     env.reset()
     for name in pursuers.PREDICTIVE:
         kwargs = {"env": env} if name == "oracle" else {}
@@ -268,7 +268,7 @@ def test_every_predictive_pursuer_plays_its_legal_form():
 
 def test_the_papers_form_stays_the_default():
     for name in pursuers.PREDICTIVE:
-        kwargs = {"env": intercept.dribble()} if name == "oracle" else {}
+        kwargs = {"env": intercept.dribble(evader=RuleBasedEvader())} if name == "oracle" else {}
         pursuer = pursuers.make(name, **FAST, **kwargs)
         assert pursuer.legal is False and isinstance(pursuer.planner, decision.Planner)
 

@@ -5,8 +5,7 @@ import pytest
 from dm_env import StepType
 
 from estimation import noise
-from pursuit_mj import EvaderCommand
-from pursuit_mj.game import suite
+from pursuit_mj import EvaderCommand, suite
 
 
 class Standing:

@@ -12,7 +12,8 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from parity_strategies import angles, parity, xs, ys
-from pursuit_mj.game import scenario, suite
+from pursuit_mj import suite
+from pursuit_mj.game import scenario
 # Each function once, so that a rename is one line here.
 from pursuit_mj.game.features import d1_intercept, d2_shooting_line, single_payoff
 from pursuit_mj.game.pitch import wrap_angle

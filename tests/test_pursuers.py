@@ -10,9 +10,9 @@ from exact_views import exact_ball_filter, exact_filter  # noqa: E402
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pursuit_mj import pursuers
+from pursuit_mj import pursuers, suite
 from pursuit_mj.evaders.stochastic import StochasticPreferenceEvader
-from pursuit_mj.game import scenario, suite
+from pursuit_mj.game import scenario
 from pursuit_mj.pursuers import classic, observer, predictive, situations
 
 DT = scenario.CONTROL_PERIOD_S

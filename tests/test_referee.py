@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from estimation import noise
-from pursuit_mj import EvaderCommand, pursuers
+from pursuit_mj import EvaderCommand, pursuers, suite
 from pursuit_mj.experiments import table1
-from pursuit_mj.game import capture_zone, features, intercept, play, referee, scenario, suite
+from pursuit_mj.experiments.study import games
+from pursuit_mj.game import capture_zone, features, intercept, play, referee, scenario
 from pursuit_mj.pursuers import decision, payoff
 
 
@@ -320,7 +321,7 @@ def test_the_planner_follows_the_tasks_zone_through_run_game():
 
 
 def test_the_capture_zone_is_validated_and_drawn_round():
-    with pytest.raises(ValueError, match="capture zone depth_m must be a finite number >= 0"):
+    with pytest.raises(ValueError, match="CaptureZone: depth_m must be a finite number >= 0"):
         capture_zone.CaptureZone(depth_m=float("nan"))
     corners = capture_zone.CaptureZone(0.5, 0.6, 0.25).corners(5.0, 2.5, 0.0, 0.25)
     assert np.allclose(corners, [[5.25, 2.2], [5.75, 2.2], [5.75, 2.8], [5.25, 2.8]])
@@ -348,14 +349,15 @@ def test_play_on_gives_table1s_rows(angle_index, game_index, seed, outcome, dura
     assert table1.game_seed(0, angle_index, game_index) == seed
     env = _table1_env(angle_index, contact="play_on")
     env.task.seed(table1.game_seed(0, angle_index, game_index))
-    result = play.run_game(env, table1.make_pursuer("equal_preference", 1))
+    result = play.run_game(env, games.make_pursuer("equal_preference", horizon=1))
     assert (result.outcome, round(result.duration, 6)) == (outcome, duration_s)
 
 
 def test_play_on_gives_table1s_learning_chain_and_foul_changes_it():
     results = {}
     for contact in ("play_on", "foul"):
-        env, pursuer = _table1_env(0, contact=contact), table1.make_pursuer("self_adaptive", 1)
+        env = _table1_env(0, contact=contact)
+        pursuer = games.make_pursuer("self_adaptive", horizon=1)
         results[contact] = []
         for game_index in range(len(SELF_ADAPTIVE_CHAIN)):
             env.task.seed(table1.game_seed(0, 0, game_index))

@@ -29,23 +29,14 @@ def test_a_short_game_renders_and_reads_back(tmp_path, fmt, capsys):
     assert not list(tmp_path.glob(".*"))
 
 
-def test_an_unknown_camera_lists_the_names(tmp_path, capsys):
-    assert cli.main(SHORT + ["--camera", "drone", "--out", str(tmp_path / "x.mp4")]) == 2
-    err = capsys.readouterr().err
-    assert "unknown camera 'drone'; valid cameras: overview, broadcast" in err
-
-
-@pytest.fixture
-def no_game(monkeypatch):
-    """Fails the test if a game is loaded or played: errors must come before both."""
+def test_an_unknown_camera_lists_the_names():
     from pursuit_mj.experiments import render
-    from pursuit_mj.game import suite
 
-    def played(*args, **kwargs):
-        raise AssertionError("a game was set up or played before the error")
-
-    monkeypatch.setattr(suite, "load", played)
-    monkeypatch.setattr(render, "record_game", played)
+    physics = _scene()
+    with pytest.raises(ValueError, match="unknown camera 'drone'; valid cameras: play, "
+                                         "overview, broadcast"):
+        render.FrameRecorder(physics, "drone", 160, 120, 10)
+    assert render.cameras() == ("play", *render.camera_names(physics))
 
 
 @pytest.mark.parametrize("out, extra, says", [
@@ -77,8 +68,8 @@ def test_an_angle_beyond_a_full_turn_is_warned_before_the_game(tmp_path, no_game
 
 
 def test_an_egl_failure_says_what_to_install_or_try(monkeypatch):
+    from pursuit_mj import suite
     from pursuit_mj.experiments import render
-    from pursuit_mj.game import suite
 
     from dm_control.mujoco import engine
 
@@ -97,28 +88,27 @@ def test_an_egl_failure_says_what_to_install_or_try(monkeypatch):
 def test_a_recorded_game_is_the_game_unrecorded():
     """Frames are taken between physics steps; the game itself must not change (a shot game, so
     that the free ball's resistance schedule is exercised)."""
-    from pursuit_mj import pursuers
+    from pursuit_mj import pursuers, suite
     from pursuit_mj.experiments import render
-    from pursuit_mj.game import suite
 
-    def play(record):
+    from pursuit_mj.game import play as game_play
+
+    def play(camera):
         env = suite.load("intercept", "shot", task_kwargs={
             "random": 4, "start_angle": 0.3, "pursuer_start": (8.0, 0.5, 1.5)})
-        pursuer = pursuers.make("pure_pursuit")
-        if record:
-            recorder = render.FrameRecorder(env.physics, "overview", 64, 48, 10)
+        pursuer = pursuers.make("self_adaptive", legal=True)
+        if camera:
+            recorder = render.FrameRecorder(env.physics, camera, 64, 48, 10)
             outcome = render.record_game(env, pursuer, recorder)
         else:
-            timestep = env.reset()
-            pursuer.reset()
-            while not timestep.last():
-                timestep = env.step(pursuer(timestep))
-            outcome = env.task.outcome
+            outcome = game_play.run_game(env, pursuer).outcome
         return outcome, env.physics.data.time, env.physics.data.qpos.copy()
 
-    recorded, plain = play(True), play(False)
-    assert recorded[:2] == plain[:2]
-    np.testing.assert_array_equal(recorded[2], plain[2])
+    plain = play(None)     # as run_game plays it: the task's referee handed to P
+    for camera in ("play", "overview"):
+        recorded = play(camera)
+        assert recorded[:2] == plain[:2], camera
+        np.testing.assert_array_equal(recorded[2], plain[2])
 
 
 def _colour_pixels(pixels, rgb):
@@ -126,9 +116,8 @@ def _colour_pixels(pixels, rgb):
 
 
 def test_the_caption_shows_the_players_in_their_colours_and_the_outcome_at_the_end():
-    from pursuit_mj import pursuers
+    from pursuit_mj import pursuers, suite
     from pursuit_mj.experiments import render
-    from pursuit_mj.game import suite
 
     env = suite.load("intercept", "shot", task_kwargs={"random": 0, "start_angle": 0.0})
     caption = render.Caption(pursuer="pure_pursuit", evader="shot", angle_rad=0.0)
@@ -147,11 +136,137 @@ def test_the_caption_shows_the_players_in_their_colours_and_the_outcome_at_the_e
 
 
 def _scene(task="dribble"):
-    from pursuit_mj.game import suite
+    from pursuit_mj import suite
 
     env = suite.load("intercept", task, task_kwargs={"random": 0})
     env.reset()
     return env.physics
+
+
+def _play_camera(physics, height, width, framing=None):
+    """A dm_control camera posed as the play camera frames `physics` now (eased from
+    `framing`'s last view where given)."""
+    from dm_control.mujoco import engine
+
+    from pursuit_mj.experiments import render
+
+    framing = framing or render.PlayFraming(width, height, physics.model.vis.global_.fovy)
+    camera = engine.MovableCamera(physics, height, width)
+    lookat, distance_m = framing(render.play_points(physics), physics.time())
+    camera.set_pose(lookat, distance_m, framing.AZIMUTH_DEG, framing.ELEVATION_DEG)
+    return camera
+
+
+def _robot_pixels(physics, segments, name):
+    """The (rows, cols) where robot `name`'s geoms are seen in a segmentation image."""
+    model = physics.model
+    root = model.name2id(name, "body")
+    geoms = [g for g in range(model.ngeom) if model.body_rootid[model.geom_bodyid[g]] == root]
+    return np.nonzero(np.isin(segments[..., 0], geoms) & (segments[..., 1] == 5))
+
+
+def test_the_play_camera_shows_the_robots_twice_as_large_as_the_overview():
+    from dm_control.mujoco import engine
+
+    physics = _scene()
+    for width, height in ((640, 480), (320, 240)):
+        overview = engine.Camera(physics, height, width, "overview").render(segmentation=True)
+        play = _play_camera(physics, height, width).render(segmentation=True)
+        for name in ("pursuer", "evader"):
+            rows, cols = _robot_pixels(physics, play, name)
+            small_rows, small_cols = _robot_pixels(physics, overview, name)
+            assert np.ptp(cols) >= 2 * np.ptp(small_cols), (name, width)
+            assert np.ptp(rows) >= 2 * np.ptp(small_rows), (name, width)
+            if width == 640:          # readable: some 50 px across, the overview's 25
+                assert np.ptp(cols) >= 50, name
+
+
+@pytest.mark.parametrize("task, kwargs", [("shot", {"start_angle": 0.5}), ("random", {"random": 3}),
+                                          ("dribble", {"random": 1, "start_angle": 1.0})])
+def test_the_play_camera_keeps_both_robots_and_the_ball_below_the_caption(task, kwargs):
+    """Every cycle of a game (a shot's ball at 5 m/s too), each robot's footprint corners at
+    the floor and at its top, and the ball, project inside the frame below the caption."""
+    from pursuit_mj import pursuers, suite
+    from pursuit_mj.experiments import render
+    from pursuit_mj.world import footprint
+
+    width, height = 320, 240
+    env = suite.load("intercept", task, task_kwargs=kwargs)
+    timestep, pursuer = env.reset(), pursuers.make("pure_pursuit")
+    physics = env.physics
+    framing = render.PlayFraming(width, height, physics.model.vis.global_.fovy)
+    camera = _play_camera(physics, height, width, framing)
+    top_m = {name: physics.named.data.geom_xpos[f"{name}_shell"][2]
+             + physics.named.model.geom_size[f"{name}_shell"][2]
+             for name in ("pursuer", "evader")}
+    cycles = 0
+    while not timestep.last():
+        lookat, distance_m = framing(render.play_points(physics), physics.time())
+        camera.set_pose(lookat, distance_m, framing.AZIMUTH_DEG, framing.ELEVATION_DEG)
+        points = [physics.named.data.geom_xpos["ball"]]
+        for name in ("pursuer", "evader"):
+            x, y, heading = physics.pose(name)
+            size = footprint.footprint(name)
+            for along, across in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+                dx, dy = along * size.half_length_m, across * size.half_width_m
+                corner = (x + dx * np.cos(heading) - dy * np.sin(heading),
+                          y + dx * np.sin(heading) + dy * np.cos(heading))
+                points += [(*corner, 0.0), (*corner, top_m[name])]
+        pixels, depth = render.project(camera, points)
+        assert np.all(depth > 0)
+        assert np.all((pixels[:, 0] >= 0) & (pixels[:, 0] <= width - 1)), physics.time()
+        assert np.all((pixels[:, 1] >= render.caption_height(height))
+                      & (pixels[:, 1] <= height - 1)), physics.time()
+        timestep = env.step(pursuer(timestep))
+        cycles += 1
+    assert cycles >= 5
+
+
+def test_the_random_tasks_caption_says_the_start_it_drew():
+    from pursuit_mj import pursuers, suite
+    from pursuit_mj.experiments import render
+
+    env = suite.load("intercept", "random", task_kwargs={"random": 3})
+    caption = render.Caption.of_game("pure_pursuit", "rule_based", "random")
+    recorder = render.FrameRecorder(env.physics, "overview", 64, 48, 10, caption=caption)
+    render.record_game(env, pursuers.make("pure_pursuit"), recorder)
+    fresh = suite.load("intercept", "random", task_kwargs={"random": 3})
+    fresh.reset()
+    drawn = {name: fresh.physics.pose(name) for name in ("pursuer", "evader")}
+    for name in drawn:
+        np.testing.assert_allclose(recorder.start_poses[name], drawn[name])
+    assert abs(drawn["evader"][2] - 1.0) > 0.1          # not the dribble task's angle
+    shown = "".join(text for text, _, _ in recorder.paint_caption.line_segments(0.0)[1])
+    assert f"random start: E heading {drawn['evader'][2]:.2f} rad" in shown
+
+
+def test_the_caption_names_the_players_as_the_cli_does():
+    from pursuit_mj import evaders, pursuers
+    from pursuit_mj.experiments import render
+
+    caption = render.Caption.of_game("self_adaptive", "rule_based", "dribble", legal=True,
+                                     horizon=2, contact="play_on")
+    assert caption.pursuer == "self_adaptive (legal), k = 2"
+    assert caption.evader == "rule_based, dribble start"
+    assert caption.rules == "contact play_on" and caption.start_label == "start angle"
+    learned = render.Caption.of_game("pure_pursuit", "learned", "shot",
+                                     weights="/tmp/run/learned.npz")
+    assert learned.pursuer == "pure_pursuit"
+    assert learned.evader == "learned (learned.npz), shot start"
+    assert caption.pursuer.split(" ")[0] in pursuers.NAMES
+    assert caption.evader.split(",")[0] in evaders.NAMES
+
+
+def test_every_outcome_has_plain_words_and_a_winner_or_none():
+    from pursuit_mj.experiments import render
+    from pursuit_mj.game import referee
+
+    assert set(render.OUTCOME_WORDS) == set(referee.OUTCOMES)
+    assert all("_" not in words for words in render.OUTCOME_WORDS.values())
+    assert render.outcome_text("evader_foul") == "E's foul: P wins"
+    assert render.outcome_text("pursuer_foul") == "P's foul: E wins"
+    assert render.outcome_text("ball_out") == "ball out: P wins"
+    assert render.outcome_text("timeout") == "timeout: no winner"
 
 
 def test_the_ball_projects_where_it_is_drawn():
@@ -162,12 +277,13 @@ def test_the_ball_projects_where_it_is_drawn():
 
     physics = _scene("shot")
     ball = physics.model.name2id("ball", "geom")
-    for name in render.camera_names(physics):
-        camera = engine.Camera(physics, 240, 320, name)
+    for name in render.cameras():
+        camera = (_play_camera(physics, 240, 320) if name == render.PLAY_CAMERA else
+                  engine.Camera(physics, 240, 320, name))
         segments = camera.render(segmentation=True)
         rows, cols = np.nonzero((segments[..., 0] == ball) & (segments[..., 1] == 5))
         assert len(rows) > 4, name
-        centre_px, radius_px = render.ball_ring(physics, camera, name)
+        centre_px, radius_px = render.ball_ring(physics, camera)
         assert np.hypot(cols.mean() - centre_px[0], rows.mean() - centre_px[1]) < 1.5, name
         assert abs(np.sqrt(len(rows) / np.pi) - radius_px) < 1.5, name
 
@@ -186,7 +302,7 @@ def test_the_ball_is_ringed_when_a_robot_covers_it():
     assert not np.any(camera.render(segmentation=True)[..., 0] == ball)  # covered by P
     recorder = render.FrameRecorder(physics, "overview", 640, 480, 10)
     recorder.capture(physics)
-    (col, row), radius_px = render.ball_ring(physics, camera, "overview")
+    (col, row), radius_px = render.ball_ring(physics, camera)
     frame = recorder.frames[0]
     for angle in np.linspace(0, 2 * np.pi, 16, endpoint=False):  # every way out crosses the ring
         out_px = np.arange(radius_px, radius_px + 3 * max(3, radius_px))

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 from estimation import noise
-from pursuit_mj import EvaderCommand, GameState, RuleBasedEvader
-from pursuit_mj.game import suite
+from pursuit_mj import EvaderCommand, GameState, RuleBasedEvader, suite
 from pursuit_mj.game.game_state import BallState, RobotState
 
 

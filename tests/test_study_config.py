@@ -237,3 +237,21 @@ def test_the_foul_aware_example_plays_table1s_legal_games_against_both_evaders()
         assert unit.cell.pursuer_kwargs == (("legal", True),)
         assert [unit.seed(g) for g in range(unit.games)] == seeds[
             (unit.cell.pursuer, unit.cell.start_angle_rad)]
+
+
+def test_every_name_of_the_study_is_importable_from_config_as_it_was():
+    """The study's data live in modules of their own (schema, lines, grid, seeds, keywords);
+    `config` still gives every name its callers import from it, the same objects."""
+    from pursuit_mj.experiments.study import grid, keywords, lines, schema, seeds
+
+    homes = {schema: ("SCHEMA", "Field", "TASKS", "FILTER_ASSUMES", "SEEDINGS",
+                      "DEFAULT_FILTER", "DEFAULT_EVADER", "NOISE_STAGES"),
+             lines: ("locate",), grid: ("Study", "Cell", "Unit", "digest"),
+             seeds: ("HELD_OUT_SEED_MIN", "game_seed", "training_seed", "held_out_seed",
+                     "table1_seeds", "seed_entropy"),
+             keywords: ("check_task_kwargs", "check_pursuer_kwargs", "check_evader_kwargs")}
+    for module, names in homes.items():
+        for name in names:
+            assert getattr(config, name) is getattr(module, name), (module.__name__, name)
+    assert set(config.__all__) >= {n for names in homes.values() for n in names} | {
+        "load", "parse", "StudyError"}

@@ -16,6 +16,7 @@ def _rows(out):
         return database.rows()
 
 
+@pytest.mark.slow
 def test_ray_and_local_give_the_same_rows(tmp_path, monkeypatch):
     monkeypatch.delenv("RAY_ADDRESS", raising=False)
     study = config.load(SMALL)
@@ -29,6 +30,7 @@ def test_ray_and_local_give_the_same_rows(tmp_path, monkeypatch):
         assert [(r["backend"], r["workers"]) for r in database.runs()] == [("ray", 2)]
 
 
+@pytest.mark.slow
 def test_a_ray_worker_with_other_code_plays_nothing(tmp_path, monkeypatch):
     """Ray raises a task's own error class: a worker whose code digest is not the study's
     stops the run with the one-line OtherCodeError, and nothing is stored."""
@@ -45,6 +47,7 @@ def test_a_ray_worker_with_other_code_plays_nothing(tmp_path, monkeypatch):
         assert database.count() == 0
 
 
+@pytest.mark.slow
 def test_table1_on_ray_gives_the_rows_of_the_process_pool(tmp_path, monkeypatch):
     from pursuit_mj import cli
 

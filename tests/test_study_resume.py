@@ -9,6 +9,8 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 from pursuit_mj.experiments.study import command, config, store
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -33,6 +35,7 @@ def _rows(out):
         return database.rows()
 
 
+@pytest.mark.slow
 def test_a_killed_study_resumes_to_the_rows_of_an_uninterrupted_run(tmp_path):
     study_file = tmp_path / "kill-study.toml"
     study_file.write_text(SMALL.read_text().replace("chains_per_cell = 1", "chains_per_cell = 3"))

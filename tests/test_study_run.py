@@ -215,6 +215,7 @@ class FailingGames(games.Games):
 _UNITS = config.load(SMALL).units()
 
 
+@pytest.mark.slow
 def test_failed_games_are_recorded_and_the_rest_go_on(tmp_path):
     study = config.load(SMALL)
     dying = study.units()[1].cell.cell_id
@@ -236,6 +237,7 @@ def test_failed_games_are_recorded_and_the_rest_go_on(tmp_path):
     assert len(ok) == 27 and all(r["outcome"] for r in ok)
 
 
+@pytest.mark.slow
 def test_main_reports_failures_with_exit_status_1(tmp_path, capsys):
     study = config.load(SMALL)
     command.run_study(study, tmp_path, workers=1, progress=False, games=FailingGames())
@@ -333,6 +335,7 @@ def _delete_last_chain(path):
     connection.close()
 
 
+@pytest.mark.slow
 def test_a_study_is_not_resumed_by_other_code_unless_forced(small, tmp_path):
     """The database records the digest of the code that played its games. With games left to
     play, other code is refused (nothing touched) unless --force moves the games aside; with
@@ -386,6 +389,7 @@ def test_the_code_digest_reads_the_game_files_and_library_versions(monkeypatch, 
     assert len(set(digests)) == 3
 
 
+@pytest.mark.slow
 def test_workers_with_other_code_play_nothing_and_the_run_stops(tmp_path, monkeypatch):
     """Each worker checks its own code digest against the study's before it plays: here the
     parent claims another digest (as a cluster node with other sources would differ), so no
@@ -406,6 +410,7 @@ def test_workers_with_other_code_play_nothing_and_the_run_stops(tmp_path, monkey
     assert result.played == result.stored == config.load(SMALL).total_games
 
 
+@pytest.mark.slow
 def test_a_database_of_another_schema_is_refused_unless_forced(small, tmp_path):
     _, out, _ = small
     copy = tmp_path / "old"
@@ -414,8 +419,48 @@ def test_a_database_of_another_schema_is_refused_unless_forced(small, tmp_path):
     with sqlite3.connect(copy / store.FILENAME) as connection:
         connection.execute("UPDATE meta SET value = '1' WHERE key = 'schema_version'")
     connection.close()
-    with pytest.raises(store.StoreError, match=f"schema 1, this code writes schema {store.SCHEMA_VERSION}"):
+    with pytest.raises(store.StoreError,
+                       match=f"schema 1, this code writes schema {store.SCHEMA_VERSION}"):
         command.run_study(config.load(SMALL), copy, workers=1, progress=False)
     result = command.run_study(config.load(SMALL), copy, workers=2, force=True, progress=False)
     assert result.played == 40 and any("moved the database" in n for n in result.notes)
     assert list(copy.glob(f"{store.FILENAME}.replaced-*"))
+
+
+KWARGS_STUDY = """
+[study]
+name = "kwargs"
+seed = 1
+[games]
+task = "dribble"
+start_angles = [1.0]
+games_per_chain = 1
+[task_kwargs]
+contact = "play_on"
+[noise]
+[grid]
+filters = ["default"]
+pursuers = ["equal_preference", "self_adaptive"]
+[pursuer_kwargs]
+legal = true
+[pursuer_kwargs.self_adaptive]
+c0 = 2.0
+"""
+
+
+def test_the_report_writes_keyword_arguments_as_a_study_file_gives_them(tmp_path):
+    """report.md names the task's and the pursuers' keyword arguments as `name = value`, per
+    pursuer where a pursuer has its own (never as the tuples the cells hold), and a long
+    sequence (a learned evader's parameters) by its length."""
+    from pursuit_mj.experiments.study import report
+
+    result = command.run_study(config.parse(KWARGS_STUDY), tmp_path, workers=1, progress=False)
+    assert result.played == 2 and result.failed == 0
+    lines = (tmp_path / "report.md").read_text().splitlines()
+    assert "- the task's keyword arguments: contact = 'play_on'" in lines
+    assert ("- the pursuers' keyword arguments: every pursuer: legal = True; self_adaptive: "
+            "c0 = 2.0") in lines
+    assert not [line for line in lines if "keyword arguments" in line and "((" in line]
+    assert report.per_name_text((("", (("legal", True),)),), "pursuer") == "legal = True"
+    assert report.kwargs_text((("hidden_units", 16), ("parameters", (0.0,) * 322))) == (
+        "hidden_units = 16, parameters = (322 values)")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from dm_env import StepType
 
-from pursuit_mj.game import suite
+from pursuit_mj import suite
 
 STEPS = 60  # 6 s of game: long enough to leave the start
 
@@ -135,8 +135,8 @@ class TestBadInput:
     @pytest.mark.parametrize("kwargs, match", [
         ({"pursuer_start": (11.0, 2.5, 0.0)}, "pursuer_start.*outside the field"),
         ({"evader_start": (5.0, -1.0)}, "evader_start.*outside the field"),
-        ({"evader_speed_mps": -1.0}, "evader_speed_mps must be >= 0"),
-        ({"time_limit_s": 0.0}, "time_limit_s must be > 0"),
+        ({"evader_speed_mps": -1.0}, "Intercept: evader_speed_mps must be a finite number >= 0"),
+        ({"time_limit_s": 0.0}, "Intercept: time_limit_s must be a finite number > 0"),
         ({"start_angle": float("nan")}, "start_angle must be a finite number"),
         ({"evader": "teleporting"}, "unknown evader 'teleporting'; valid names"),
         ({"evader": 42}, "evader must be None"),
@@ -163,6 +163,32 @@ class TestBadInput:
         env.reset()
         with pytest.raises((TypeError, ValueError), match=match):
             env.step(np.zeros(2))
+
+
+def test_the_suite_looks_evaders_up_and_the_task_takes_the_object():
+    from pursuit_mj import evaders
+    from pursuit_mj.evaders.body_aware import BodyAwareEvader
+    from pursuit_mj.game import intercept
+
+    assert type(suite.load("intercept", "dribble").task.evader) is evaders.RuleBasedEvader
+    assert type(suite.load("intercept", "dribble", task_kwargs={"evader": None}).task.evader) \
+        is evaders.RuleBasedEvader
+    named = suite.load("intercept", "dribble", task_kwargs={"evader": "body_aware"})
+    assert type(named.task.evader) is BodyAwareEvader
+    mine = evaders.make("feint")
+    assert suite.load("intercept", "shot", task_kwargs={"evader": mine}).task.evader is mine
+    # Below the suite a name means nothing: the task and its factories want the object.
+    with pytest.raises(TypeError, match=r"the 'dribble' task: evader must be an object with "
+                                        r"reset\(random_state\).*suite.load takes a name"):
+        intercept.dribble()
+    with pytest.raises(TypeError, match="Intercept: evader must be an object.*got 'body_aware'"):
+        intercept.dribble(evader="body_aware")
+    # Without an evader the task only checks its arguments; it plays no episode.
+    seatless = intercept.Intercept(start_angle=0.3)
+    with pytest.raises(TypeError, match="Intercept: evader must be an object"):
+        seatless.initialize_episode(suite.load("intercept", "dribble").physics)
+    with pytest.raises(ValueError, match="Intercept: shot_speed_mps must be a finite number >= 0"):
+        intercept.Intercept(shot_speed_mps=-5.0)
 
 
 def test_reseeding_an_environment_replays_a_fresh_one_to_the_last_bit():

@@ -38,6 +38,7 @@ def two_workers(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_every_file_is_written(two_workers):
     for name in table1.FILES:
         assert (two_workers / name).stat().st_size > 0, name
@@ -83,6 +84,7 @@ def test_the_config_and_trajectories_are_recorded(two_workers):
         assert data["0.2/self_adaptive/1/pursuer_pose"].shape[1] == 3
 
 
+@pytest.mark.slow
 def test_one_worker_gives_the_same_csv(two_workers, tmp_path):
     assert cli.main(ARGS + ["--workers", "1", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "games.csv").read_text() == (two_workers / "games.csv").read_text()
@@ -138,6 +140,7 @@ def test_provenance_names_the_code_and_the_library_versions(two_workers):
     assert provenance.libraries_text() in (two_workers / "table1.md").read_text()
 
 
+@pytest.mark.slow
 def test_a_stopped_run_resumes_with_the_missing_chains_only(two_workers, tmp_path):
     out = tmp_path / "resumed"
     out.mkdir()
@@ -257,6 +260,7 @@ def _wins_by_kind_table(text):
     return table
 
 
+@pytest.mark.slow
 def test_wins_split_into_interceptions_and_e_fouls_as_the_csv_counts_them(tmp_path):
     """Two legal games at 0.2 and 0.6 rad under the foul rules, where P wins both ways: the
     table of P's wins by kind counts, per angle and in total, the interceptions (capture, ball
@@ -298,6 +302,7 @@ def test_the_wins_by_kind_table_reads_as_the_games_went():
     assert "| 0.4 | 3/4 | 2 [15-85 %] | 1 |" in table1._wins_by_kind_lines(config, rows)
 
 
+@pytest.mark.slow
 def test_table1_plays_the_evader_it_is_given(tmp_path):
     """`--evader` reaches the games: the body-aware evader's chains differ from the rule-based
     one's on the same seeds, the table says which E played, and a default configuration's

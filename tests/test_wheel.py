@@ -152,6 +152,7 @@ def test_the_installed_wheel_plays_a_game_away_from_the_source_tree(installed):
     assert 0 < game["duration"] <= 30
 
 
+@pytest.mark.slow
 def test_the_installed_command_plays_table1(installed):
     _, command, _, work = installed
     _run([command, "table1", "--games", "1", "--angles", "1.0", "--pursuers", "self_adaptive",

@@ -47,6 +47,7 @@ import math
 
 import numpy as np
 
+from pursuit_mj import finite_number
 from pursuit_mj.evaders import steering
 from pursuit_mj.evaders.rule_based import RuleBasedEvader
 from pursuit_mj.game import referee, scenario
@@ -313,7 +314,4 @@ def _chained_arcs(x, y, theta, speeds_mps, omegas_rad_s, times_s):
 def _check_positive(**values):
     """Raises ValueError naming the first of `values` that is not a finite number > 0."""
     for name, value in values.items():
-        if (isinstance(value, bool) or not isinstance(value, (int, float))
-                or not math.isfinite(value) or value <= 0.0):
-            raise ValueError(f"BodyAwareEvader: {name} must be a finite number > 0, "
-                             f"got {value!r}")
+        finite_number.check("BodyAwareEvader", name, value, "> 0")

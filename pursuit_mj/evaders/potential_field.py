@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from pursuit_mj import finite_number
 from pursuit_mj.evaders.rule_based import RuleBasedEvader
 from pursuit_mj.game import pitch, scenario
 from pursuit_mj.game.game_state import EvaderCommand
@@ -36,16 +37,13 @@ class PotentialFieldEvader:
                  shoot_range_m=_RULE["shoot_range_m"].default,
                  shoot_clearance_m=_RULE["shoot_clearance_m"].default):
         for name, value in dict(attraction_gain=attraction_gain, repulsion_gain=repulsion_gain,
-                                influence_radius_m=influence_radius_m,
-                                boundary_gain=boundary_gain,
-                                boundary_influence_m=boundary_influence_m, steer_gain=steer_gain,
+                                boundary_gain=boundary_gain, steer_gain=steer_gain,
                                 speed_mps=speed_mps, max_omega_rad_s=max_omega_rad_s).items():
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"PotentialFieldEvader: {name} must be finite and >= 0, "
-                                 f"got {value!r}")
-        if influence_radius_m <= 0.0 or boundary_influence_m <= 0.0:
-            raise ValueError("PotentialFieldEvader: influence_radius_m and boundary_influence_m "
-                             "must be > 0")
+            finite_number.check("PotentialFieldEvader", name, value, ">= 0")
+        # The fields fall off over these radii, so they divide and must not be 0.
+        for name, value in dict(influence_radius_m=influence_radius_m,
+                                boundary_influence_m=boundary_influence_m).items():
+            finite_number.check("PotentialFieldEvader", name, value, "> 0")
         self.attraction_gain = float(attraction_gain)
         self.repulsion_gain = float(repulsion_gain)
         self.influence_radius_m = float(influence_radius_m)

@@ -17,6 +17,7 @@ E always drives at its constant speed.
 
 import math
 
+from pursuit_mj import finite_number
 from pursuit_mj.game import pitch, scenario
 from pursuit_mj.game.game_state import EvaderCommand
 from pursuit_mj.world import footprint
@@ -36,8 +37,7 @@ class RuleBasedEvader:
                                 avoid_half_angle_rad=avoid_half_angle_rad,
                                 lookahead_m=lookahead_m, lookahead_turn_rad=lookahead_turn_rad,
                                 edge_margin_m=edge_margin_m, steer_gain=steer_gain).items():
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"RuleBasedEvader: {name} must be finite and >= 0, got {value!r}")
+            finite_number.check("RuleBasedEvader", name, value, ">= 0")
         self.speed_mps = speed_mps
         self.max_omega_rad_s = max_omega_rad_s
         self.shoot_range_m = shoot_range_m

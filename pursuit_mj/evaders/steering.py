@@ -1,9 +1,11 @@
 """What the zoo's scripted evaders share: a proportional turn toward a point, the shooting rule
-they all take from the rule-based evader (docs/scenario.md, E's rule 1), and the check of their gains."""
+they all take from the rule-based evader (docs/scenario.md, E's rule 1), and the check of their
+gains."""
 
 import inspect
 import math
 
+from pursuit_mj import finite_number
 from pursuit_mj.evaders.rule_based import RuleBasedEvader
 from pursuit_mj.game import pitch
 
@@ -26,8 +28,7 @@ def shooter(shoot_range_m, shoot_clearance_m):
 
 
 def check_gains(owner, **gains):
-    """Raises ValueError naming the first of `gains` that is not a finite number >= 0."""
+    """Raises ValueError naming `owner` and the first of `gains` that is not a finite number
+    >= 0."""
     for name, value in gains.items():
-        if (isinstance(value, bool) or not isinstance(value, (int, float))
-                or not math.isfinite(value) or value < 0.0):
-            raise ValueError(f"{owner}: {name} must be a finite number >= 0, got {value!r}")
+        finite_number.check(owner, name, value, ">= 0")

@@ -49,8 +49,7 @@ def _substeps(env):
 def _pursuit_game():
     """(env, pursuer): the games the env.step figures replay, E from 0.6 rad against a
     pursuit law."""
-    from pursuit_mj import pursuers
-    from pursuit_mj.game import suite
+    from pursuit_mj import pursuers, suite
 
     env = suite.load("intercept", "dribble", task_kwargs={"random": 0, "start_angle": 0.6})
     return env, pursuers.make("pure_pursuit")
@@ -58,8 +57,7 @@ def _pursuit_game():
 
 def _cruising_env():
     """An env in mid-game: E circles with the ball, P parked, no end for a long while."""
-    from pursuit_mj import EvaderCommand
-    from pursuit_mj.game import suite
+    from pursuit_mj import EvaderCommand, suite
 
     class Circler:
         def reset(self, random_state):
@@ -128,8 +126,7 @@ def _closed_loop_games(quick, wrap_filter=None):
     """The closed loop's games: (envs, a fresh pursuer factory, rounds); wrap_filter, if given,
     is applied to each E filter made."""
     from estimation import filters, noise
-    from pursuit_mj import pursuers
-    from pursuit_mj.game import suite
+    from pursuit_mj import pursuers, suite
 
     def ukf():
         made = filters.make("ctrv_ukf", dt=scenario.CONTROL_PERIOD_S,

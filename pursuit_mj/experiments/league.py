@@ -1,7 +1,7 @@
 """The league: every pursuer against every evader, with P's win rate and its interval.
 
     pursuit-mj league --pursuers self_adaptive,equal_preference --evaders rule_based,learned \\
-        --games 50 --out results/league --workers 2
+        --games 50 --out results/league --workers 2 [--evader-weights results/evader/learned.npz]
 
 A league is two studies of the study runner (`pursuit_mj.experiments.study`), the evader a
 dimension of their grid, each stored game by game in its own SQLite database (so a stopped
@@ -11,8 +11,13 @@ league resumes where it was, and it runs on a process pool or Ray):
   chain of `games` games per (pursuer, evader, angle), seeded as Table 1 seeds its games (for the
   rule-based evader these are Table 1's games);
 - `held_out/`: the `random` task, `random_chains` chains of `games` games per (pursuer,
-  evader), on held-out seeds (`study.config.held_out_seed`: from the half of the seed space that
+  evader), on held-out seeds (`study.seeds.held_out_seed`: from the half of the seed space that
   training never draws from, and never one of Table 1's).
+
+The learned evader plays the shipped weights, or those of `evader_weights` (a file that
+`pursuit-mj train-evader` writes): its parameters go into the cells, so that a league played
+with other weights is another study, refused in the same OUT (as another grid or seed is), and
+the file's SHA-256 is recorded in summary.json and league.md.
 
 A chain is played by one pursuer object, so what a learning pursuer learns carries from game to
 game, as in Table 1 (and an evader object, so that the switcher switches part-way through).
@@ -31,6 +36,7 @@ The report in OUT (each file written atomically):
 """
 
 import dataclasses
+import hashlib
 import json
 import math
 import pathlib
@@ -38,15 +44,17 @@ import pathlib
 import numpy as np
 
 from pursuit_mj import atomic
-from pursuit_mj.experiments.study import config as study_config
-from pursuit_mj.experiments.study import outcomes
+from pursuit_mj.experiments import protocol
+from pursuit_mj.experiments.study import keywords, outcomes, schema
 from pursuit_mj.experiments.study import report as study_report
+from pursuit_mj.experiments.study.grid import Study
 from pursuit_mj.game import scenario
 
 FILES = ("league.md", "win_rates.png", "summary.json")
 STARTS = ("table1_starts", "held_out")
 STARTS_TITLES = {"table1_starts": "Table 1's starts", "held_out": "held-out random starts"}
-PAIRED = ("self_adaptive", "equal_preference")
+# The evader whose weights `evader_weights` gives.
+LEARNED = "learned"
 # A cell's figures in summary.json (`study.report.aggregate`): P's wins, and of them its
 # interceptions and E's fouls (`study.outcomes`), the rates with their Wilson 95 % intervals.
 CELL_FIGURES = ("games", "ok", "failed", "wins", "win_rate", "win_low", "win_high",
@@ -62,24 +70,30 @@ RATE_TABLES = (("win_rate", "win_low", "win_high",
 
 @dataclasses.dataclass(frozen=True)
 class LeagueConfig:
-    """A league (the module's text). legal: the predictive pursuers in their legal form, with
+    """A league (the module's text): pursuers x evaders x (angles + random_chains) chains of
+    `games` games (`total_games`). legal: the predictive pursuers in their legal form, with
     legal_prediction "brake" (the default) or "hold" and evader_speed None (the legal form's
     default), "estimated" or "constant" (docs/scenario.md, The legal pursuer);
-    contact: the task's contact rule (None: the task's default, foul)."""
+    contact: the task's contact rule (None: the task's default, foul); evader_weights: the
+    learned evader's weights file (None: the shipped weights), its SHA-256 then
+    evader_weights_sha256."""
 
-    pursuers: tuple = PAIRED
-    evaders: tuple = ("rule_based", "learned")
+    pursuers: tuple = protocol.PAIRED
+    evaders: tuple = (protocol.EVADER, LEARNED)
     games: int = scenario.TABLE1_GAMES
     angles: tuple = scenario.TABLE1_START_ANGLES_RAD
-    # 6 pursuers x 6 evaders x 50 games x (10 angles + 5 chains) = 27,000 games: about 14
-    # minutes at the 31 games/s two workers played a 6 x 6 league at (measured).
     random_chains: int = 5
-    legal: bool = True
+    legal: bool = protocol.LEGAL
     legal_prediction: str = "brake"
     evader_speed: str = None
     contact: str = None
     seed: int = 0
-    horizon: int = 1
+    horizon: int = protocol.HORIZON
+    evader_weights: str = None
+    evader_weights_sha256: str = dataclasses.field(init=False, default=None)
+    # The learned evader's keyword arguments from evader_weights: its parameters themselves, so
+    # that they decide the cells (and reach a Ray worker without the file).
+    _learned_kwargs: tuple = dataclasses.field(init=False, default=(), repr=False, compare=False)
 
     def __post_init__(self):
         from pursuit_mj import evaders, pursuers
@@ -106,8 +120,9 @@ class LeagueConfig:
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ValueError(f"--{name.replace('_', '-')} must be a whole number >= {low}, "
                                  f"got {value!r}")
-        if self.horizon > 4:
-            raise ValueError(f"--horizon must be 1 to 4, got {self.horizon}")
+        if self.horizon not in protocol.HORIZONS:
+            raise ValueError(f"--horizon must be {protocol.HORIZONS[0]} to "
+                             f"{protocol.HORIZONS[-1]}, got {self.horizon}")
         if not self.angles and not self.random_chains:
             raise ValueError("a league needs starts: --angles or --random-chains >= 1")
         if self.contact is not None and self.contact not in referee.CONTACT_RULES:
@@ -120,40 +135,55 @@ class LeagueConfig:
                 and self.evader_speed not in scenario.LEGAL_EVADER_SPEEDS):
             raise ValueError(f"--evader-speed {self.evader_speed!r}: choose one of "
                              f"{', '.join(scenario.LEGAL_EVADER_SPEEDS)}")
+        if self.evader_weights is not None:
+            if LEARNED not in self.evaders:
+                raise ValueError(f"--evader-weights gives the {LEARNED} evader's weights, but "
+                                 f"--evaders ({', '.join(self.evaders)}) does not name "
+                                 f"{LEARNED}: add it, or leave the weights out")
+            object.__setattr__(self, "evader_weights", str(self.evader_weights))
+            parameters, hidden_units, sha256 = learned_weights(self.evader_weights)
+            object.__setattr__(self, "evader_weights_sha256", sha256)
+            object.__setattr__(self, "_learned_kwargs", (("hidden_units", hidden_units),
+                                                         ("parameters", parameters)))
+        own = dict(self._evader_kwargs())
         for name in self.evaders:      # a missing weights file is named before anything plays
-            study_config.check_evader_kwargs(name, {})
+            keywords.check_evader_kwargs(name, dict(own.get(name, ())))
+
+    def _evader_kwargs(self):
+        """The studies' evader keyword arguments: ((evader, ((name, value), ...)),)."""
+        return ((LEARNED, self._learned_kwargs),) if self._learned_kwargs else ()
 
     def _pursuer_kwargs(self):
         from pursuit_mj import pursuers
 
         if not self.legal:
             return ()
-        legal = (("legal", True),) + ((("legal_prediction", self.legal_prediction),)
+        legal = protocol.LEGAL_KWARGS + ((("legal_prediction", self.legal_prediction),)
                                       if self.legal_prediction != "brake" else ()) + (
             (("evader_speed", self.evader_speed),) if self.evader_speed is not None else ())
         return tuple((name, legal) for name in self.pursuers if name in pursuers.PREDICTIVE)
 
     def studies(self):
         """{start set: the study that plays it} (a start set without starts is left out)."""
-        noise = (("gaussian_pose", (("sigma_theta", scenario.OBSERVATION_SIGMA_THETA_RAD),
-                                    ("sigma_xy", scenario.OBSERVATION_SIGMA_XY_M))),)
         common = dict(
             description="A league: every pursuer against every evader.", seed=self.seed,
-            games_per_chain=self.games, time_limit_s=scenario.TIME_LIMIT_S, noise_stages=noise,
-            vary=(), levels=(0.0,), filter_assumes="actual",
-            filters=(study_config.DEFAULT_FILTER,), pursuers=self.pursuers,
+            games_per_chain=self.games, time_limit_s=scenario.TIME_LIMIT_S,
+            noise_stages=protocol.NOISE, vary=(), levels=(0.0,), filter_assumes="actual",
+            filters=(schema.DEFAULT_FILTER,), pursuers=self.pursuers,
             horizons=(self.horizon,), identification=True, filter_measures=False,
             task_kwargs=(("contact", self.contact),) if self.contact else (),
-            pursuer_kwargs=self._pursuer_kwargs(), evaders=self.evaders)
+            pursuer_kwargs=self._pursuer_kwargs(), evaders=self.evaders,
+            evader_kwargs=self._evader_kwargs())
         studies = {}
         if self.angles:
-            studies["table1_starts"] = study_config.Study(
-                path="league", name="league-table1-starts", task="dribble",
+            studies["table1_starts"] = Study(
+                path="league", name="league-table1-starts", task=scenario.TABLE1_TASK,
                 start_angles=self.angles, chains_per_cell=1, seeding="angle_index", **common)
         if self.random_chains:
-            studies["held_out"] = study_config.Study(
-                path="league", name="league-held-out", task="random", start_angles=(),
-                chains_per_cell=self.random_chains, seeding="held_out", **common)
+            studies["held_out"] = Study(
+                path="league", name="league-held-out", task=scenario.RANDOM_TASK,
+                start_angles=(), chains_per_cell=self.random_chains, seeding="held_out",
+                **common)
         return studies
 
     @property
@@ -161,8 +191,30 @@ class LeagueConfig:
         return sum(study.total_games for study in self.studies().values())
 
     def to_dict(self):
-        return {key: list(value) if isinstance(value, tuple) else value
-                for key, value in dataclasses.asdict(self).items()}
+        """The configuration as JSON-able values (the weights' file and digest only where
+        given, so that a league without them reads as it always did)."""
+        out = {key: list(value) if isinstance(value, tuple) else value
+               for key, value in dataclasses.asdict(self).items() if key != "_learned_kwargs"}
+        if self.evader_weights is None:
+            del out["evader_weights"], out["evader_weights_sha256"]
+        return out
+
+
+def learned_weights(path):
+    """(parameters, hidden units, SHA-256 hex digest of the file) of the learned evader's
+    weights file at `path` (`learned.load_weights`); a ValueError naming --evader-weights and
+    the file where it cannot be used."""
+    from pursuit_mj.evaders import learned
+
+    try:
+        arrays, _, _ = learned.load_weights(path)
+        sha256 = hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
+    except learned.WeightsError as error:
+        raise ValueError(f"--evader-weights: {error}") from None
+    except OSError as error:
+        raise ValueError(f"--evader-weights {path}: cannot be read "
+                         f"({error.strerror or error})") from None
+    return (tuple(float(x) for x in learned.flatten(arrays)), int(arrays["b1"].size), sha256)
 
 
 def run(config, out, workers=None, backend="local", address=None, force=False, progress=True,
@@ -266,15 +318,15 @@ def summarise(config, rows_by_starts):
                 cells.append({"pursuer": pursuer, "evader": evader,
                               **{k: figures[k] for k in CELL_FIGURES}})
         paired = {}
-        if all(name in config.pursuers for name in PAIRED):
+        if all(name in config.pursuers for name in protocol.PAIRED):
             for evader in config.evaders:
                 first, second = ([r for r in rows if r["pursuer"] == name
-                                  and r["evader"] == evader] for name in PAIRED)
+                                  and r["evader"] == evader] for name in protocol.PAIRED)
                 paired[evader] = paired_difference(first, second)
         failed = [{k: r[k] for k in ("pursuer", "evader", "start_angle_rad", "chain", "game",
                                      "seed", "error")} for r in rows if r["status"] != "ok"]
         summary["starts"][starts] = {"task": study.task, "chains_per_cell": len(
-            study.start_angles) if study.task != "random" else study.chains_per_cell,
+            study.start_angles) if study.task != scenario.RANDOM_TASK else study.chains_per_cell,
             "games_per_chain": study.games_per_chain, "cells": cells, "paired": paired,
             "failed": failed}
     return summary
@@ -308,10 +360,14 @@ def markdown(config, summary):
     form = "the predictive ones in their legal form" if config.legal else "the paper's form"
     lines = ["# League", "",
              f"- pursuers {pursuers_text} ({form}, k = {config.horizon}); evaders "
-             f"{', '.join(config.evaders)}",
-             f"- chains of {config.games} games (one pursuer and one evader object a chain: "
-             "what P learns carries on); contact rule "
-             f"{config.contact or 'the task default (foul)'}; seed {config.seed}", ""]
+             f"{', '.join(config.evaders)}"]
+    if LEARNED in config.evaders:
+        lines.append(f"- the {LEARNED} evader's weights: " + (
+            f"{config.evader_weights} (SHA-256 {config.evader_weights_sha256})"
+            if config.evader_weights is not None else "the shipped ones"))
+    lines += [f"- chains of {config.games} games (one pursuer and one evader object a chain: "
+              "what P learns carries on); contact rule "
+              f"{config.contact or 'the task default (foul)'}; seed {config.seed}", ""]
     for starts, part in summary["starts"].items():
         where = (f"the `dribble` task at Table 1's {len(config.angles)} start angles, one chain "
                  "an angle, Table 1's seeds" if starts == "table1_starts" else

@@ -1,21 +1,27 @@
 """One game rendered headless to a video (MP4 through imageio's bundled ffmpeg, or GIF).
 
 Frames are taken between control cycles at the video's frame rate (a physics-step observer), from
-any named camera. Each frame carries a caption band along its top, in matplotlib's bundled DejaVu
-Sans: the players in their marker colours (read from the scene's materials) with the pursuer's
-name, E's start angle, the game time and, at the end, the outcome. The ball is ringed wherever it
-projects, so that it stays visible under a robot. Files are written under a temporary name and
-renamed when complete.
+the `play` camera (computed here: it looks straight down and follows P, E and the ball, framing
+them with a margin, so that the robots are large enough to read) or any camera of the scene
+(`overview`: the whole field from above; `broadcast`: from the side). Each frame carries a
+caption band along its top, in matplotlib's bundled DejaVu Sans: the players in their marker
+colours (read from the scene's materials) with the CLI's names, E's start heading as read from
+the game after its reset (the `random` task draws it), the game time and, at the end, the
+outcome in plain words (`outcome_words`, which the path plots use too). The ball is ringed
+wherever it projects, so that it stays visible under a robot. Files are written under a
+temporary name and renamed when complete.
 """
 
 import dataclasses
 import functools
+import math
 import os
 import pathlib
 
 import numpy as np
 
 from pursuit_mj import atomic
+from pursuit_mj.world import scene
 
 FORMATS = ("mp4", "gif")
 # A GIF's frame delay is a whole number of hundredths of a second, and players show delays under
@@ -28,13 +34,39 @@ _EGL_HELP = ("headless rendering failed with MUJOCO_GL={gl!r}: {error}. On Debia
              "MUJOCO_GL=osmesa (needs libosmesa6), or MUJOCO_GL=glfw with a display.")
 
 
+# The camera computed here, which follows the play (`PlayFraming`); the scene's own come after.
+PLAY_CAMERA = "play"
+# Plain words for the game's outcomes (referee.OUTCOMES), for captions, titles and messages.
+OUTCOME_WORDS = {"capture": "capture", "ball_out": "ball out", "ball_stopped": "ball stopped",
+                 "goal": "goal", "timeout": "timeout", "pursuer_foul": "P's foul",
+                 "evader_foul": "E's foul"}
+
+
 class RenderError(RuntimeError):
     """Rendering could not be done; the message says what to install or try."""
 
 
 def camera_names(physics):
+    """The names of the scene's own cameras (those its model defines), in its order."""
     model = physics.model
     return tuple(model.camera(i).name for i in range(model.ncam))
+
+
+def cameras():
+    """Every camera a video can be taken from: the computed `play` camera, then the scene's own
+    (read from the compiled scene, no physics or GL needed)."""
+    model = scene.scene_model()
+    return (PLAY_CAMERA, *(model.camera(i).name for i in range(model.ncam)))
+
+
+def check_out_folder(out):
+    """Refuses a video file `out` whose folder does not exist (ValueError naming --out): the
+    video's folder is not created for it, so that a mistyped path is not made silently."""
+    folder = pathlib.Path(out).parent
+    if not folder.is_dir():
+        what = "is not a folder" if folder.exists() else "does not exist"
+        raise ValueError(f"--out {str(out)!r}: the folder {str(folder)!r} {what}; create it "
+                         f"first or name a video file in an existing folder")
 
 
 def video_format(out, fmt=None):
@@ -94,25 +126,57 @@ def player_colours(physics):
 
 
 def winner(outcome):
-    """'pursuer' or 'evader': who wins the intercept task's `outcome`."""
-    from pursuit_mj.game import intercept
+    """'pursuer' or 'evader': who wins the intercept task's `outcome`; None for a timeout
+    (neither wins)."""
+    from pursuit_mj.game import referee
 
-    return "pursuer" if outcome in intercept.PURSUER_WINS else "evader"
+    if outcome in referee.PURSUER_WINS:
+        return "pursuer"
+    return "evader" if outcome in referee.EVADER_WINS else None
+
+
+def outcome_words(outcome):
+    """The outcome in plain words: 'capture', 'ball out', "E's foul", 'goal', ... (an unknown
+    name with its underscores as spaces)."""
+    return OUTCOME_WORDS.get(outcome, str(outcome).replace("_", " "))
 
 
 def outcome_text(outcome):
-    """'capture: P wins', 'goal: E wins', ... for an outcome of the intercept task."""
-    return f"{outcome.replace('_', ' ')}: {dict(_PLAYERS)[winner(outcome)]} wins"
+    """'capture: P wins', "E's foul: P wins", 'goal: E wins', 'timeout: no winner', ... for an
+    outcome of the intercept task."""
+    side = winner(outcome)
+    return f"{outcome_words(outcome)}: " + (f"{dict(_PLAYERS)[side]} wins" if side else
+                                            "no winner")
 
 
 @dataclasses.dataclass(frozen=True)
 class Caption:
     """What the caption names: the pursuer (e.g. 'self_adaptive, k = 1'), the evader (e.g.
-    'dribble') and E's start angle (rad)."""
+    'rule_based, dribble start'), E's start heading (rad; None: read from the game after its
+    reset, see `FrameRecorder.begin`) after `start_label`, and the rules (e.g. 'contact
+    play_on'; empty: the task's)."""
 
     pursuer: str = ""
     evader: str = ""
     angle_rad: float | None = None
+    start_label: str = "start angle"
+    rules: str = ""
+
+    @classmethod
+    def of_game(cls, pursuer, evader, task, legal=False, horizon=1, weights=None,
+                contact=None):
+        """The caption of a game as the CLI names it: `pursuer` (one of pursuers.NAMES, its
+        legal form and horizon k where it is predictive), `evader` (one of evaders.NAMES, with
+        its weights file's name where given), the `task` ('dribble', 'shot' or 'random': a
+        drawn start says so) and the `contact` rule where one is given (None: the task's)."""
+        from pursuit_mj import pursuers
+
+        if pursuer in pursuers.PREDICTIVE:
+            pursuer = f"{pursuer}{' (legal)' if legal else ''}, k = {horizon}"
+        weights = f" ({pathlib.Path(weights).name})" if weights else ""
+        return cls(pursuer=pursuer, evader=f"{evader}{weights}, {task} start",
+                   start_label="random start: E heading" if task == "random" else
+                   "start angle", rules=f"contact {contact}" if contact else "")
 
 
 @functools.lru_cache(maxsize=16)
@@ -152,11 +216,15 @@ class CaptionPainter:
             first += [(label, self.colours[name], True), ("   ", white, False)]
         second = []
         if caption.angle_rad is not None:
-            second.append((f"start angle {caption.angle_rad:.2f} rad   ", white, False))
+            second.append((f"{caption.start_label} {caption.angle_rad:.2f} rad   ", white,
+                           False))
+        if caption.rules:
+            second.append((f"{caption.rules}   ", white, False))
         second.append((f"t = {time_s:4.1f} s", white, False))
         if outcome is not None:
+            side = winner(outcome)
             second += [("   ", white, False),
-                       (outcome_text(outcome), self.colours[winner(outcome)], True)]
+                       (outcome_text(outcome), self.colours[side] if side else white, True)]
         return first[:-1], second
 
     def __call__(self, pixels, time_s, outcome=None):
@@ -195,13 +263,13 @@ def project(camera, points):
     return homogeneous[:, :2] / homogeneous[:, 2:], -homogeneous[:, 2]
 
 
-def ball_ring(physics, camera, camera_name):
+def ball_ring(physics, camera):
     """Where the ball is seen: its centre (column, row) in the image of `camera` (a dm_control
-    `Camera` of the scene's camera `camera_name`) and its radius there (pixels), from the ball's
+    `Camera`, of the scene's or the play camera) and its radius there (pixels), from the ball's
     geom and the camera's pose and fovy."""
     centre = physics.named.data.geom_xpos["ball"]
     radius_m = physics.named.model.geom_size["ball"][0]
-    up = physics.named.data.cam_xmat[camera_name].reshape(3, 3)[:, 1]
+    up = camera.matrices().rotation[1, :3]       # the camera's up, in the world's axes
     pixels, _ = project(camera, np.array([centre, centre + radius_m * up]))
     return pixels[0], float(np.linalg.norm(pixels[1] - pixels[0]))
 
@@ -219,12 +287,76 @@ def draw_ball_ring(pixels, centre_px, radius_px):
     return np.asarray(image)
 
 
-class FrameRecorder:
-    """Collects `width` x `height` frames from `camera` every 1/`fps` s of simulated time, each
-    with the ball ringed and the `caption` (a `Caption`) drawn on it."""
+def play_points(physics):
+    """The ground positions (x, y m) the play camera frames: P's and E's centres and the
+    ball's, one row each."""
+    return np.array([physics.pose("pursuer")[:2], physics.pose("evader")[:2],
+                     physics.ball_state()[:2]])
 
-    def __init__(self, physics, camera="overview", width=640, height=480, fps=30, caption=None):
-        names = camera_names(physics)
+
+class PlayFraming:
+    """Where the `play` camera looks: straight down (image up is the field's +y, as in
+    `overview`) on a part of the field that holds P, E and the ball with MARGIN_M round them,
+    at least MIN_HEIGHT_M of the field high below the caption band, and the frame's aspect.
+
+    The view eases towards that over LAG_S s of game time, so that the picture does not jump,
+    but it always keeps KEEP_M round the three in view (it widens or moves at once where
+    easing would lose one)."""
+
+    MARGIN_M = 1.3
+    KEEP_M = 0.8            # more than a robot's half diagonal (0.35 m) and its height's reach
+    MIN_HEIGHT_M = 4.0      # a robot (0.5 m) is then about an eighth of the picture's height
+    LAG_S = 0.6
+    AZIMUTH_DEG, ELEVATION_DEG = 90.0, -90.0
+
+    def __init__(self, width, height, fovy_deg):
+        self.caption_fraction = caption_height(height) / height
+        # The part of the frame below the caption: its width over its height.
+        self.aspect = width / (height * (1.0 - self.caption_fraction))
+        self.tan_half_fovy = math.tan(math.radians(fovy_deg) / 2)
+        self.reset()
+
+    def reset(self):
+        """A new game: the next view is the target itself, not eased from the last game's."""
+        self.view = None            # (x m, y m, half height m) of the part below the caption
+        self._time_s = None
+
+    def _fit(self, points_xy, margin_m, least_half_height_m=0.0):
+        """(x, y, half height) of the least view holding `points_xy` with `margin_m` round."""
+        low, high = points_xy.min(axis=0) - margin_m, points_xy.max(axis=0) + margin_m
+        centre, half = (low + high) / 2, (high - low) / 2
+        return np.array([*centre, max(least_half_height_m, half[1], half[0] / self.aspect)])
+
+    def __call__(self, points_xy, time_s):
+        """(lookat (x, y, z) m, distance m) of the camera at `time_s` s, the view eased from the
+        last call's towards one framing `points_xy` (N x 2, m)."""
+        points_xy = np.asarray(points_xy, dtype=float)
+        target = self._fit(points_xy, self.MARGIN_M, self.MIN_HEIGHT_M / 2)
+        if self.view is None:
+            view = target
+        else:
+            ease = 1.0 - math.exp(-max(0.0, time_s - self._time_s) / self.LAG_S)
+            view = self.view + ease * (target - self.view)
+        half_height = max(view[2], self._fit(points_xy, self.KEEP_M)[2])
+        half = np.array([half_height * self.aspect, half_height])
+        # The centre moves no further than it must to keep the points' box (KEEP_M round) in.
+        centre = np.clip(view[:2], points_xy.max(axis=0) + self.KEEP_M - half,
+                         points_xy.min(axis=0) - self.KEEP_M + half)
+        self.view, self._time_s = np.array([*centre, half_height]), time_s
+        # The whole frame's half height on the ground; the caption covers its top.
+        frame_half_m = half_height / (1.0 - self.caption_fraction)
+        lookat = np.array([centre[0], centre[1] + frame_half_m * self.caption_fraction, 0.0])
+        return lookat, frame_half_m / self.tan_half_fovy
+
+
+class FrameRecorder:
+    """Collects `width` x `height` frames from `camera` (the computed `play` camera or one of
+    the scene's) every 1/`fps` s of simulated time, each with the ball ringed and the `caption`
+    (a `Caption`) drawn on it."""
+
+    def __init__(self, physics, camera=PLAY_CAMERA, width=640, height=480, fps=30,
+                 caption=None):
+        names = (PLAY_CAMERA, *camera_names(physics))
         if camera not in names:
             raise ValueError(f"unknown camera {camera!r}; valid cameras: {', '.join(names)}")
         check_video(None, width, height, fps)
@@ -234,8 +366,24 @@ class FrameRecorder:
                              f"{limit_w}x{limit_h} (models/scene.xml <visual><global>)")
         self.camera, self.width, self.height, self.fps = camera, width, height, fps
         self.paint_caption = CaptionPainter(physics, caption)
+        self.framing = (PlayFraming(width, height, physics.model.vis.global_.fovy)
+                        if camera == PLAY_CAMERA else None)
         self.frames = []
+        self.start_poses = None
         self._view = None
+        self._next_time_s = physics.time()
+
+    def begin(self, physics):
+        """The game's start, right after its reset: reads P's and E's start poses into
+        `start_poses` ({'pursuer': (x m, y m, heading rad), 'evader': ...}), gives the caption
+        E's start heading where it has none, and starts the play camera on the players."""
+        self.start_poses = {name: physics.pose(name) for name, _ in _PLAYERS}
+        caption = self.paint_caption.caption
+        if caption.angle_rad is None:
+            self.paint_caption.caption = dataclasses.replace(
+                caption, angle_rad=self.start_poses["evader"][2])
+        if self.framing is not None:
+            self.framing.reset()
         self._next_time_s = physics.time()
 
     def __call__(self, physics):
@@ -249,23 +397,35 @@ class FrameRecorder:
             if self._view is None:
                 from dm_control.mujoco import engine
 
-                self._view = engine.Camera(physics, self.height, self.width, self.camera)
+                self._view = (engine.MovableCamera(physics, self.height, self.width)
+                              if self.framing is not None else
+                              engine.Camera(physics, self.height, self.width, self.camera))
+            if self.framing is not None:
+                lookat, distance_m = self.framing(play_points(physics), physics.time())
+                self._view.set_pose(lookat, distance_m, PlayFraming.AZIMUTH_DEG,
+                                    PlayFraming.ELEVATION_DEG)
             pixels = self._view.render()
         except Exception as error:  # noqa: BLE001 - any GL failure gets the same advice
             raise RenderError(_EGL_HELP.format(gl=os.environ.get("MUJOCO_GL"), error=error)) \
                 from error
-        pixels = draw_ball_ring(pixels, *ball_ring(physics, self._view, self.camera))
+        pixels = draw_ball_ring(pixels, *ball_ring(physics, self._view))
         self.frames.append(self.paint_caption(pixels, physics.time(), outcome))
 
 
 def record_game(env, pursuer, recorder, progress=False):
-    """Plays one game of `env` with `pursuer`, recording frames (a bar of game seconds on stderr
-    if `progress`); returns the outcome."""
+    """Plays one game of `env` with `pursuer` as `run_game` does (the task's referee handed to
+    P after the reset), recording frames (a bar of game seconds on stderr if `progress`);
+    returns the outcome."""
     from tqdm import tqdm
 
+    if callable(getattr(pursuer, "reset", None)):
+        pursuer.reset()
     timestep = env.reset()
-    pursuer.reset()
     physics = env.physics
+    referee = getattr(env.task, "referee", None)
+    if referee is not None and callable(getattr(pursuer, "use_referee", None)):
+        pursuer.use_referee(referee)
+    recorder.begin(physics)
     recorder(physics)  # the first frame, at the start
     physics.substep_observer = recorder
     bar = tqdm(total=env.task.time_limit_s, unit="game s", desc="render", disable=not progress,
@@ -278,7 +438,7 @@ def record_game(env, pursuer, recorder, progress=False):
         physics.substep_observer = None
         bar.total = max(bar.n, 1e-9)  # an early end fills the bar
         bar.close()
-    outcome = env.task.outcome
+    outcome = env.task.outcome or "timeout"
     for _ in range(recorder.fps):  # hold the last frame for a second, with the outcome
         recorder.capture(physics, outcome=outcome)
     return outcome

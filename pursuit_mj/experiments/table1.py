@@ -22,13 +22,13 @@ import math
 import os
 import pathlib
 import tempfile
-import time
 
 import numpy as np
 
 from pursuit_mj import atomic
-from pursuit_mj.experiments.study import config as study_config
-from pursuit_mj.experiments.study import outcomes
+from pursuit_mj.experiments import protocol
+from pursuit_mj.experiments.study import keywords, outcomes, schema, seeds
+from pursuit_mj.experiments.study.grid import Study
 from pursuit_mj.game import scenario
 
 FILES = ("config.json", "table1.md", "games.csv", "cumulative_wins.png", "paths.png",
@@ -76,14 +76,14 @@ class Table1Config:
 
     angles: tuple = scenario.TABLE1_START_ANGLES_RAD
     games: int = scenario.TABLE1_GAMES
-    pursuers: tuple = ("self_adaptive", "equal_preference")
-    horizon: int = 1
+    pursuers: tuple = protocol.PAIRED
+    horizon: int = protocol.HORIZON
     sigma_xy_m: float = scenario.OBSERVATION_SIGMA_XY_M
     sigma_theta_rad: float = scenario.OBSERVATION_SIGMA_THETA_RAD
     seed: int = 0
     task_kwargs: tuple = ()
     pursuer_kwargs: tuple = ()
-    evader: str = "rule_based"
+    evader: str = protocol.EVADER
 
     def __post_init__(self):
         from pursuit_mj import pursuers
@@ -112,8 +112,9 @@ class Table1Config:
         doubled = sorted({n for n in self.pursuers if self.pursuers.count(n) > 1})
         if doubled:
             raise ValueError(f"pursuers name {', '.join(doubled)} twice; name each once")
-        if not 1 <= self.horizon <= 4:
-            raise ValueError(f"horizon must be 1 to 4, got {self.horizon}")
+        if self.horizon not in protocol.HORIZONS:
+            raise ValueError(f"horizon must be {protocol.HORIZONS[0]} to "
+                             f"{protocol.HORIZONS[-1]}, got {self.horizon}")
         if min(self.sigma_xy_m, self.sigma_theta_rad) < 0:
             raise ValueError("noise sigmas must be >= 0")
         from pursuit_mj import evaders
@@ -121,10 +122,10 @@ class Table1Config:
         if self.evader not in evaders.NAMES:
             raise ValueError(f"unknown evader {self.evader!r}; valid evaders: "
                              f"{', '.join(evaders.NAMES)}")
-        study_config.check_evader_kwargs(self.evader, {})
-        study_config.check_task_kwargs(dict(self.task_kwargs))
+        keywords.check_evader_kwargs(self.evader, {})
+        keywords.check_task_kwargs(dict(self.task_kwargs))
         for name in self.pursuers:
-            study_config.check_pursuer_kwargs(name, dict(self.pursuer_kwargs))
+            keywords.check_pursuer_kwargs(name, dict(self.pursuer_kwargs))
 
     def warnings(self):
         """What looks like a mistake but is allowed: an angle beyond a full turn (degrees?)."""
@@ -136,7 +137,7 @@ class Table1Config:
         out = {key: list(value) if isinstance(value, tuple) else value
                for key, value in dataclasses.asdict(self).items()
                if key not in ("task_kwargs", "pursuer_kwargs", "evader")}
-        if self.evader != "rule_based":
+        if self.evader != protocol.EVADER:
             out["evader"] = self.evader
         for key in ("task_kwargs", "pursuer_kwargs"):
             if getattr(self, key):
@@ -145,10 +146,7 @@ class Table1Config:
 
     def noise_stages(self):
         """The observation noise as a study's stages: none for exact views."""
-        if self.sigma_xy_m == 0 and self.sigma_theta_rad == 0:
-            return ()
-        return (("gaussian_pose", (("sigma_theta", float(self.sigma_theta_rad)),
-                                   ("sigma_xy", float(self.sigma_xy_m)))),)
+        return protocol.pose_noise(self.sigma_xy_m, self.sigma_theta_rad)
 
     def study(self, plot_games=None):
         """Table 1 as a study: the start angles x the pursuers, one chain of `games` games a
@@ -158,12 +156,12 @@ class Table1Config:
         keep = tuple(sorted(set(plot_games or (1, self.games))))
         if not all(1 <= g <= self.games for g in keep):
             raise ValueError(f"plot games must be between 1 and {self.games}, got {keep}")
-        return study_config.Study(
+        return Study(
             path="table1", name="table1", description="The paper's Table 1 protocol.",
-            seed=self.seed, task="dribble", start_angles=self.angles,
+            seed=self.seed, task=scenario.TABLE1_TASK, start_angles=self.angles,
             games_per_chain=self.games, chains_per_cell=1, time_limit_s=scenario.TIME_LIMIT_S,
             noise_stages=self.noise_stages(), vary=(), levels=(0.0,), filter_assumes="actual",
-            filters=(study_config.DEFAULT_FILTER,), pursuers=self.pursuers,
+            filters=(schema.DEFAULT_FILTER,), pursuers=self.pursuers,
             horizons=(self.horizon,), identification=True, filter_measures=False,
             seeding="angle_index", task_kwargs=self.task_kwargs,
             pursuer_kwargs=(("", self.pursuer_kwargs),) if self.pursuer_kwargs else (),
@@ -184,34 +182,35 @@ def angle_warnings(angles_rad):
 def game_seed(seed, angle_index, game_index):
     """The seed of one game, independent of the pursuer and of the worker that plays it (the
     study runner's seed function with Table 1's seeding)."""
-    return study_config.game_seed(seed, angle_index, game_index)
+    return seeds.game_seed(seed, angle_index, game_index)
 
 
-def make_pursuer(name, horizon, env=None, **kwargs):
-    """A pursuer as Table 1 builds it (the study runner's `games.make_pursuer`)."""
-    from pursuit_mj.experiments.study import games
-
-    return games.make_pursuer(name, env=env, horizon=horizon, **kwargs)
-
-
-def run(config, out, workers=None, force=False, progress=True, plot_games=None,
-        backend="local", address=None):
+def play(config, out, workers=None, force=False, progress=True, plot_games=None,
+         backend="local", address=None):
     """Plays what OUT's database lacks of Table 1 (all of it the first time; after a stop, the
     missing chains) on `workers` processes (local) or a Ray cluster (backend "ray", joined at
-    `address`), and writes the results to `out`; gives the rows (as in games.csv) and the wall
-    time in s. Refuses an `out` that holds another configuration's results unless `force`. The
-    games numbered in `plot_games` (default: the first and the last of each chain) are drawn
-    in `out/paths/`, their trajectories kept in trajectories.npz."""
+    `address`), and writes the results to `out`; gives the study runner's StudyRun: the games
+    played now and those stored in all, the failed ones, the wall time in s, the summary
+    ({"rows": games.csv's rows, "failed"}) and notes. Refuses an `out` that holds another
+    configuration's results unless `force`. The games numbered in `plot_games` (default: the
+    first and the last of each chain) are drawn in `out/paths/`, their trajectories kept in
+    trajectories.npz."""
     from pursuit_mj.experiments.study import command
 
     out = pathlib.Path(out)
     study = config.study(plot_games)
     prepare_out(out, config, force)
-    started = time.perf_counter()
-    result = command.run_study(study, out, workers=workers, backend=backend, force=force,
-                               address=address, progress=progress, label="table1",
-                               report=lambda s, store, o: write_report(config, s, store, o))
-    return result.summary["rows"], time.perf_counter() - started
+    return command.run_study(study, out, workers=workers, backend=backend, force=force,
+                             address=address, progress=progress, label="table1",
+                             report=lambda s, store, o: write_report(config, s, store, o))
+
+
+def run(config, out, workers=None, force=False, progress=True, plot_games=None,
+        backend="local", address=None):
+    """`play`'s run, given as (the rows as in games.csv, the wall time in s)."""
+    result = play(config, out, workers=workers, force=force, progress=progress,
+                  plot_games=plot_games, backend=backend, address=address)
+    return result.summary["rows"], result.wall_s
 
 
 def prepare_out(out, config, force):
@@ -254,7 +253,7 @@ def write_report(config, study, store, out):
     """Writes Table 1's report from the study's database to `out`; gives {"rows": games.csv's
     rows, "failed": the failed games}. Files in paths/ and preferences/ that this report does
     not write (an older run's) are removed."""
-    from pursuit_mj.experiments import plots
+    from pursuit_mj.experiments import plots, render
     from pursuit_mj.experiments.study import games, provenance
 
     out = pathlib.Path(out)
@@ -296,7 +295,8 @@ def write_report(config, study, store, out):
     by_game = {(r["angle_rad"], r["pursuer"], r["game"]): r for r in rows}
     for (angle, name, game_number), arrays in kept.items():
         row = by_game[(angle, name, game_number)]
-        title = (f"{name}, start angle {angle:g} rad, game {game_number}: {row['outcome']} "
+        title = (f"{name}, start angle {angle:g} rad, game {game_number}: "
+                 f"{render.outcome_words(row['outcome'])} "
                  f"after {row['duration_s']:.1f} s")
         path = out / "paths" / f"angle_{angle:g}_{name}_game_{game_number}.png"
         atomic.save(path, lambda f, a=arrays, t=title: plots.plot_game(a, f, t))
@@ -385,7 +385,7 @@ def markdown(config, rows):
     extra = "".join(f", {what} {', '.join(f'{k} = {v!r}' for k, v in items)}"
                     for what, items in (("task", config.task_kwargs),
                                         ("pursuers", config.pursuer_kwargs)) if items)
-    if config.evader != "rule_based":
+    if config.evader != protocol.EVADER:
         extra += f", evader {config.evader}"
     note = (f"\n{config.games} games per angle, horizon k = {config.horizon}, observation noise "
             f"sigma_xy = {config.sigma_xy_m} m, sigma_theta = {config.sigma_theta_rad} rad, "
@@ -448,11 +448,11 @@ def _outcome_mix_lines(config, rows):
     return lines
 
 
-def learning_effect(rows, angle, learner="self_adaptive", contrast="equal_preference"):
+def learning_effect(rows, angle, learner=protocol.PAIRED[0], contrast=protocol.PAIRED[1]):
     """(difference, low, high): the learner's wins minus the contrast's at `angle` (None: every
-    angle), over the games both finished, with a 95 % interval from the paired differences of the same games
-    (game g of both chains shares its seed): difference +- t(0.975, n - 1) s / sqrt(n), scaled
-    to the n games. None where either chain is missing."""
+    angle), over the games both finished, with a 95 % interval from the paired differences of
+    the same games (game g of both chains shares its seed): difference +- t(0.975, n - 1) s /
+    sqrt(n), scaled to the n games. None where either chain is missing."""
     from scipy import stats
 
     won = {}
@@ -470,7 +470,7 @@ def learning_effect(rows, angle, learner="self_adaptive", contrast="equal_prefer
 
 
 def _learning_effect_lines(config, rows):
-    if not {"self_adaptive", "equal_preference"} <= set(config.pursuers):
+    if not set(protocol.PAIRED) <= set(config.pursuers):
         return []
     lines = ["", "The learning effect per start angle: self_adaptive's wins minus "
              "equal_preference's on the same seeds, with a 95 % interval from the games' paired "

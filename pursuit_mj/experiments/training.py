@@ -9,7 +9,7 @@ win rate (E's wins, `intercept.EVADER_WINS`, over all its games; a timeout is no
 of `games_per_candidate` games of the `random` task against a fresh `against` pursuer (the legal
 form where `legal`), under the task's default rules and observation noise. Every candidate of a
 generation plays the same seeds (common random numbers: the candidates differ only in E), drawn
-afresh each generation from the run's seed (`study.config.training_seed`: below 2**31, the half
+afresh each generation from the run's seed (`study.seeds.training_seed`: below 2**31, the half
 of the seed space held-out studies never use). The candidates, and a fixed validation set of
 `validation_games` seeds that the CMA mean plays each generation (chains of at most
 games_per_candidate games), are played by the study runner's backends (a process pool or Ray).
@@ -18,8 +18,9 @@ Written to OUT, each file atomically (`pursuit_mj.atomic`), after every generati
 - checkpoint.pkl: the configuration, the generations done, the CMA-ES state (its random stream
   included) and the history; a run started again on OUT resumes from it and gives, bit for bit,
   what an uninterrupted run gives. One of another configuration is refused, naming what differs
-  (more generations than the checkpoint's is a longer run of the same configuration). It is a
-  pickle: resume only checkpoints of your own runs;
+  (more generations than the checkpoint's is a longer run of the same configuration), unless
+  `force`: then it and the files beside it are moved aside (`NAME.replaced-<time>`) and the run
+  starts anew. It is a pickle: resume only checkpoints of your own runs;
 - learned.npz: the CMA mean's weights (`learned.save_weights`, loadable with numpy alone), with
   the configuration, the generations done and the versions that made them;
 - history.csv and learning_curve.png: per generation the candidates' mean and best fitness, the
@@ -31,10 +32,12 @@ same weights whatever the backend, the workers or the interruptions.
 
 import csv
 import dataclasses
+import datetime
 import importlib.metadata
 import io
 import json
 import math
+import os
 import pathlib
 import pickle
 import time
@@ -43,7 +46,9 @@ import numpy as np
 
 from pursuit_mj import atomic
 from pursuit_mj.evaders import learned
-from pursuit_mj.experiments.study import config as study_config
+from pursuit_mj.experiments import protocol
+from pursuit_mj.experiments.study import schema, seeds
+from pursuit_mj.experiments.study.grid import Cell, Unit
 from pursuit_mj.game import intercept, scenario
 
 CHECKPOINT = "checkpoint.pkl"
@@ -51,6 +56,8 @@ WEIGHTS = "learned.npz"
 HISTORY = "history.csv"
 CURVE = "learning_curve.png"
 FILES = (CHECKPOINT, WEIGHTS, HISTORY, CURVE)
+# What a run writes in OUT: moved aside together where another run's are replaced.
+_RUN_FILES = FILES + ("config.json",)
 HISTORY_COLUMNS = ("generation", "mean_fitness", "best_fitness", "validation", "sigma", "games",
                    "wall_s", "games_per_s")
 # What the seeds of a run's games draw on besides its seed: training games, validation games,
@@ -66,24 +73,32 @@ class TrainingError(ValueError):
     used (the message names the file and what differs); nothing is overwritten."""
 
 
+class _OtherTraining(TrainingError):
+    """A readable checkpoint of another run (another format or configuration), `reason` saying
+    which: what `force` moves aside."""
+
+    def __init__(self, message, reason):
+        super().__init__(message)
+        self.reason = reason
+
+
 @dataclasses.dataclass(frozen=True)
 class TrainingConfig:
-    """A training run (the module's text). label: what the run is, written into the weights'
-    configuration (e.g. "a short run"); it does not decide anything."""
+    """A training run (the module's text): generations x (population x games_per_candidate +
+    validation_games) games in all (`total_games`); E's games lengthen as it learns, so a
+    generation takes longer than the first ones did. label: what the run is, written into the
+    weights' configuration (e.g. "a short run"); it does not decide anything."""
 
     against: str = "equal_preference"
-    legal: bool = True
+    legal: bool = protocol.LEGAL
     games_per_candidate: int = 64
-    # 24 x (16 x 64 + 128) = 27,648 games: about 27 minutes at 17 games/s on two workers, the
-    # rate expected once E's games lengthen (2.6 s against the rule-based evader's, 6-10 s
-    # after training; the first generations here ran at 23-47 games/s), within 30.
     generations: int = 24
     population: int = 16
     sigma0: float = 0.15
     seed: int = 0
     validation_games: int = 128
     hidden_units: int = learned.HIDDEN_UNITS
-    horizon: int = 1
+    horizon: int = protocol.HORIZON
     label: str = ""
 
     def __post_init__(self):
@@ -105,8 +120,9 @@ class TrainingConfig:
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise TrainingError(f"--{name.replace('_', '-')} must be a whole number >= "
                                     f"{low}, got {value!r}")
-        if self.horizon > 4:
-            raise TrainingError(f"--horizon must be 1 to 4, got {self.horizon}")
+        if self.horizon not in protocol.HORIZONS:
+            raise TrainingError(f"--horizon must be {protocol.HORIZONS[0]} to "
+                                f"{protocol.HORIZONS[-1]}, got {self.horizon}")
         if (isinstance(self.sigma0, bool) or not isinstance(self.sigma0, (int, float))
                 or not math.isfinite(self.sigma0) or self.sigma0 <= 0):
             raise TrainingError(f"--sigma0 must be a finite number > 0, got {self.sigma0!r}")
@@ -129,23 +145,21 @@ class TrainingConfig:
 
     def training_seeds(self, generation):
         """The seeds every candidate of `generation` (0-based) plays."""
-        return tuple(study_config.training_seed(self.seed, _TRAINING_PART, generation, game)
+        return tuple(seeds.training_seed(self.seed, _TRAINING_PART, generation, game)
                      for game in range(self.games_per_candidate))
 
     def validation_seeds(self):
         """The fixed validation set the CMA mean plays each generation."""
-        return tuple(study_config.training_seed(self.seed, _VALIDATION_PART, game)
+        return tuple(seeds.training_seed(self.seed, _VALIDATION_PART, game)
                      for game in range(self.validation_games))
 
     def cell(self, parameters):
         """The study cell in which E plays the candidate `parameters` against P."""
-        noise = (("gaussian_pose", (("sigma_theta", scenario.OBSERVATION_SIGMA_THETA_RAD),
-                                    ("sigma_xy", scenario.OBSERVATION_SIGMA_XY_M))),)
-        return study_config.Cell(
-            task="random", start_angle_rad=None, noise_level=0.0, noise=noise,
-            assumed_noise=noise, filter=study_config.DEFAULT_FILTER, pursuer=self.against,
-            horizon=self.horizon, time_limit_s=scenario.TIME_LIMIT_S,
-            pursuer_kwargs=(("legal", True),) if self.legal else (), evader="learned",
+        return Cell(
+            task=scenario.RANDOM_TASK, start_angle_rad=None, noise_level=0.0,
+            noise=protocol.NOISE, assumed_noise=protocol.NOISE, filter=schema.DEFAULT_FILTER,
+            pursuer=self.against, horizon=self.horizon, time_limit_s=scenario.TIME_LIMIT_S,
+            pursuer_kwargs=protocol.LEGAL_KWARGS if self.legal else (), evader="learned",
             evader_kwargs=(("hidden_units", self.hidden_units),
                            ("parameters", tuple(float(x) for x in parameters))))
 
@@ -167,7 +181,7 @@ def new_search(config):
     no files."""
     import cma
 
-    seed = study_config.training_seed(config.seed, _SEARCH_PART)
+    seed = seeds.training_seed(config.seed, _SEARCH_PART)
     return cma.CMAEvolutionStrategy(
         np.zeros(learned.parameter_count(config.hidden_units)), config.sigma0,
         {"popsize": config.population, "seed": math.nan, "randn": _Normal(seed),
@@ -183,12 +197,12 @@ def _units(config, generation, candidates, mean):
     chunk = config.games_per_candidate
     for index, start in enumerate(range(0, len(seeds), chunk)):
         part = seeds[start:start + chunk]
-        units.append(study_config.Unit(config.cell(mean), config.population + index, len(part),
-                                       config.seed, False, False, seeds=part))
-    seeds = config.training_seeds(generation)
+        units.append(Unit(config.cell(mean), config.population + index, len(part),
+                          config.seed, False, False, seeds=part))
+    played = config.training_seeds(generation)
     for index, candidate in enumerate(candidates):
-        units.append(study_config.Unit(config.cell(candidate), index, len(seeds), config.seed,
-                                       False, False, seeds=seeds))
+        units.append(Unit(config.cell(candidate), index, len(played), config.seed, False, False,
+                          seeds=played))
     return units
 
 
@@ -227,31 +241,55 @@ def load_checkpoint(path, config):
                             f"{error}); it is left as it is: move it away or choose another "
                             "--out") from None
     if not isinstance(state, dict) or state.get("format") != _CHECKPOINT_FORMAT:
-        raise TrainingError(f"checkpoint {path}: not a train-evader checkpoint of format "
-                            f"{_CHECKPOINT_FORMAT}; it is left as it is")
+        reason = f"not a train-evader checkpoint of format {_CHECKPOINT_FORMAT}"
+        raise _OtherTraining(f"checkpoint {path}: {reason}; it is left as it is (--force moves "
+                             "it aside and starts anew)", reason)
     theirs, ours = state["config"], config.identity()
     differs = [f"{key.replace('_', '-')} {theirs.get(key)!r} there, {ours.get(key)!r} here"
                for key in sorted(set(theirs) | set(ours)) if theirs.get(key) != ours.get(key)]
     if differs:
-        raise TrainingError(f"checkpoint {path} is of another training configuration ("
-                            + "; ".join(differs) + "): choose another --out, or run with its "
-                            "settings to resume it")
+        reason = f"of another training configuration ({'; '.join(differs)})"
+        raise _OtherTraining(f"checkpoint {path} is {reason}: choose another --out, run with "
+                             "its settings to resume it, or pass --force to move it aside and "
+                             "start anew", reason)
     return state
+
+
+def move_aside(out):
+    """Moves the files of the run in `out` (the checkpoint and what is written beside it) to
+    NAME.replaced-<time> (a further -2, -3 where that is taken); gives the new names."""
+    out = pathlib.Path(out)
+    stamp = f"{datetime.datetime.now():%Y%m%d-%H%M%S}"
+    present = [out / name for name in _RUN_FILES if (out / name).exists()]
+    suffix, tries = f".replaced-{stamp}", 1
+    while any(path.with_name(path.name + suffix).exists() for path in present):
+        tries += 1
+        suffix = f".replaced-{stamp}-{tries}"
+    moved = []
+    for path in present:
+        os.replace(path, path.with_name(path.name + suffix))
+        moved.append(path.name + suffix)
+    return moved
 
 
 @dataclasses.dataclass
 class TrainingRun:
     """What a run did: generations done in all, games played now, this run's wall time (s),
-    the history (one dict per generation, HISTORY_COLUMNS) and the final mean's parameters."""
+    the history (one dict per generation, HISTORY_COLUMNS), the final mean's parameters, and
+    notes (e.g. another run's files moved aside)."""
     generations: int
     played: int
     wall_s: float
     history: list
     parameters: np.ndarray
+    notes: list = dataclasses.field(default_factory=list)
 
 
-def train(config, out, workers=None, backend="local", address=None, progress=True, games=None):
-    """Runs (or resumes) the training `config` into `out`; gives a TrainingRun. games: what
+def train(config, out, workers=None, backend="local", address=None, progress=True, games=None,
+          force=False):
+    """Runs (or resumes) the training `config` into `out`; gives a TrainingRun. A checkpoint
+    of another run in `out` is refused unless `force`, which moves its files aside
+    (`move_aside`) and starts anew; one that cannot be read is always refused. games: what
     plays a unit (the study runner's `games.Games()`, the real game, by default)."""
     from tqdm import tqdm
 
@@ -262,9 +300,17 @@ def train(config, out, workers=None, backend="local", address=None, progress=Tru
     if backend not in command.BACKENDS:
         raise TrainingError(f"--backend {backend!r}: choose one of {', '.join(command.BACKENDS)}")
     checkpoint = out / CHECKPOINT
+    state, notes = None, []
     if checkpoint.exists():
-        state = load_checkpoint(checkpoint, config)
-    else:
+        try:
+            state = load_checkpoint(checkpoint, config)
+        except _OtherTraining as error:
+            if not force:
+                raise
+            moved = move_aside(out)
+            notes.append(f"{checkpoint} was {error.reason}: moved it and the files beside it "
+                         f"aside ({', '.join(moved)}) and started anew")
+    if state is None:
         try:
             out.mkdir(parents=True, exist_ok=True)
         except OSError as error:
@@ -293,7 +339,7 @@ def train(config, out, workers=None, backend="local", address=None, progress=Tru
     elif not (out / WEIGHTS).exists():
         _save(out, config, state)
     return TrainingRun(state["generation"], played, time.perf_counter() - started, history,
-                       np.array(search.mean, dtype=float))
+                       np.array(search.mean, dtype=float), notes)
 
 
 def _generation(config, generation, search, runner, bar):

@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from pursuit_mj import finite_number
 from pursuit_mj.game import pitch, scenario
 
 
@@ -36,18 +37,8 @@ class CaptureZone:
             front = robot.default_geometry("evader").front_face_m
             object.__setattr__(self, "evader_front_m", front)
         for name in ("depth_m", "width_m", "evader_front_m"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(
-                    value, (int, float, np.integer, np.floating)) or not math.isfinite(value) or (
-                    value < 0.0):
-                raise ValueError(f"capture zone {name} must be a finite number >= 0 (m), "
-                                 f"got {value!r}")
-            object.__setattr__(self, name, float(value))
-
-    def start_offset_m(self, dribbling=True):
-        """How far ahead of its reference point the zone starts: E's front face ahead of E's
-        centre while E dribbles, 0 from a shot ball's centre."""
-        return self.evader_front_m if dribbling else 0.0
+            value = finite_number.check("CaptureZone", name, getattr(self, name), ">= 0", "m")
+            object.__setattr__(self, name, value)
 
     def centre(self, x, y, heading, start_offset_m):
         """The zone's centre (the intercepting point) for a zone that starts start_offset_m

@@ -7,6 +7,12 @@ task's `referee` judges every game (`pursuit_mj.game.referee`).
 Tasks: `dribble` (the paper's game: E starts with the ball at its feet, heading `start_angle`),
 `shot` (the game begins with E's shot along `start_angle`, so E is the ball from the first step)
 and `random` (start poses drawn from the task's `random`, for training and studies).
+
+The task takes E as an object (`evader=`: anything with `reset(random_state)` and
+`__call__(state) -> EvaderCommand`) and knows no evader by name: the evaders sit above the game,
+so the lookup by name and the default (the rule-based evader) are `pursuit_mj.suite.load`'s. The
+task factories here want the object; an `Intercept` built without one is only a check of its
+other arguments and plays no episode.
 """
 
 import collections
@@ -19,8 +25,9 @@ from dm_control.suite import base
 from dm_control.utils import containers
 from dm_env import specs
 
-from pursuit_mj import evaders
-from pursuit_mj.game import capture_zone, features, pitch, referee, scenario
+from pursuit_mj import finite_number
+from pursuit_mj.game import (capture_zone, features, observation_bounds, pitch, referee,
+                             scenario)
 from pursuit_mj.game.game_state import (BallState, EvaderCommand, GameState, RobotState,
                                         check_command)
 from pursuit_mj.world import robot
@@ -47,27 +54,32 @@ SUITE = containers.TaggedTasks()
 
 
 def _environment(task, environment_kwargs):
+    _check_seated(task.evader, f"the {task.start!r} task")
     environment_kwargs = dict(environment_kwargs or {})
     environment_kwargs.setdefault("control_timestep", _CONTROL_TIMESTEP_S)
+    task.control_timestep_s = float(environment_kwargs["control_timestep"])
     physics = Physics.load(ball_deceleration_mps2=task.ball_deceleration_mps2)
     return control.Environment(physics, task, time_limit=task.time_limit_s, **environment_kwargs)
 
 
 @SUITE.add("benchmarking", "paper")
 def dribble(environment_kwargs=None, **task_kwargs):
-    """The paper's game: E at (5, 2.5) heading `start_angle` with the ball at its dribbler."""
+    """The paper's game: E at (5, 2.5) heading `start_angle` with the ball at its dribbler.
+    task_kwargs must hold `evader=`, an evader object (`pursuit_mj.suite.load` takes names)."""
     return _environment(Intercept(start="dribble", **task_kwargs), environment_kwargs)
 
 
 @SUITE.add("benchmarking")
 def shot(environment_kwargs=None, **task_kwargs):
-    """The game from E's shot along `start_angle`: E is the ball from the first step."""
+    """The game from E's shot along `start_angle`: E is the ball from the first step.
+    task_kwargs must hold `evader=`, an evader object (`pursuit_mj.suite.load` takes names)."""
     return _environment(Intercept(start="shot", **task_kwargs), environment_kwargs)
 
 
 @SUITE.add("training")
 def random(environment_kwargs=None, **task_kwargs):
-    """Start poses drawn from the task's `random`: E (with the ball) and P inside the field."""
+    """Start poses drawn from the task's `random`: E (with the ball) and P inside the field.
+    task_kwargs must hold `evader=`, an evader object (`pursuit_mj.suite.load` takes names)."""
     return _environment(Intercept(start="random", **task_kwargs), environment_kwargs)
 
 
@@ -75,14 +87,18 @@ class Intercept(base.Task):
     """The intercept game. Keyword arguments default to the paper's and docs/scenario.md's values.
 
     P's action is its two wheel angular velocities (left, right) in rad/s, bounded by the
-    actuators' ctrlrange. The game limits P as the paper does: the command is mapped to (v, omega),
+    actuators' ctrlrange; with normalised_actions=True it is the same two as fractions in
+    [-1, 1] of that range (-1 its low, 1 its high), as the Gymnasium ids and Stable-Baselines3
+    expect of a Box, for a wrapper such as Shimmy's `DmControlCompatibilityV0`. The game limits P as the paper does: the command is mapped to (v, omega),
     clipped to `pursuer_speed_mps` and `pursuer_max_omega_rad_s`, and mapped back to the wheels.
     E's command is clipped the same way to E's limits.
 
     contact: the contact rule, "foul" (the default), "play_on" or "pass_through", with the foul
     rules' foul_contact_s, contact_gap_s, pushed_out_s and fault_margin_mps (`referee`).
     capture_zone_depth_m and capture_zone_width_m size the capture zone that the judge, the
-    reward and (through run_game) P's planner use.
+    reward and (through run_game) P's planner use (`referee.capture_zone`).
+    evader: the object that plays E (`reset(random_state)`, `__call__(state) -> EvaderCommand`);
+    None leaves E's seat empty, for a check of the other arguments: such a task plays no episode.
 
     Reward: the paper's single payoff J of the true current state (features.py), in [0, 1].
     """
@@ -103,10 +119,15 @@ class Intercept(base.Task):
                  foul_contact_s=referee.FOUL_DEFAULTS["foul_contact_s"],
                  contact_gap_s=referee.FOUL_DEFAULTS["contact_gap_s"],
                  pushed_out_s=referee.FOUL_DEFAULTS["pushed_out_s"],
-                 fault_margin_mps=referee.FOUL_DEFAULTS["fault_margin_mps"]):
-        if start not in ("dribble", "shot", "random"):
-            raise ValueError(f"start must be 'dribble', 'shot' or 'random', got {start!r}")
-        _check_finite("start_angle", start_angle)
+                 fault_margin_mps=referee.FOUL_DEFAULTS["fault_margin_mps"],
+                 normalised_actions=False):
+        if not isinstance(normalised_actions, bool):
+            raise ValueError(f"normalised_actions must be True or False, got "
+                             f"{normalised_actions!r}")
+        self.normalised_actions = normalised_actions
+        if start not in scenario.TASKS:
+            raise ValueError(f"start must be one of {', '.join(scenario.TASKS)}, got {start!r}")
+        finite_number.check("Intercept", "start_angle", start_angle)
         self.pursuer_start = _check_pose("pursuer_start", pursuer_start, 3)
         self.evader_start = _check_pose("evader_start", evader_start, 2)
         for name, value in dict(pursuer_speed_mps=pursuer_speed_mps,
@@ -117,36 +138,35 @@ class Intercept(base.Task):
                                 capture_zone_width_m=capture_zone_width_m,
                                 ball_deceleration_mps2=ball_deceleration_mps2,
                                 shot_speed_mps=shot_speed_mps).items():
-            _check_finite(name, value)
-            if value < 0.0:
-                raise ValueError(f"{name} must be >= 0, got {value!r}")
-        _check_finite("time_limit_s", time_limit_s)
-        if time_limit_s <= 0.0:
-            raise ValueError(f"time_limit_s must be > 0, got {time_limit_s!r}")
+            finite_number.check("Intercept", name, value, ">= 0")
+        finite_number.check("Intercept", "time_limit_s", time_limit_s, "> 0")
+        if evader is not None:
+            _check_seated(evader, "Intercept")
         self.start = start
         self.start_angle = float(start_angle)
         self.pursuer_speed_mps = float(pursuer_speed_mps)
         self.pursuer_max_omega_rad_s = float(pursuer_max_omega_rad_s)
         self.evader_speed_mps = float(evader_speed_mps)
         self.evader_max_omega_rad_s = float(evader_max_omega_rad_s)
-        self.capture_zone_depth_m = float(capture_zone_depth_m)
-        self.capture_zone_width_m = float(capture_zone_width_m)
         self.time_limit_s = float(time_limit_s)
         # The rules of every game of this task: the judge, the reward and P's planner read it.
         self.referee = referee.Referee(
             contact, foul_contact_s=foul_contact_s, contact_gap_s=contact_gap_s,
             pushed_out_s=pushed_out_s, fault_margin_mps=fault_margin_mps,
-            capture_zone=capture_zone.CaptureZone(self.capture_zone_depth_m,
-                                                  self.capture_zone_width_m),
+            capture_zone=capture_zone.CaptureZone(float(capture_zone_depth_m),
+                                                  float(capture_zone_width_m)),
             time_limit_s=self.time_limit_s)
         self.ball_deceleration_mps2 = float(ball_deceleration_mps2)
         self.shot_speed_mps = float(shot_speed_mps)
-        self.evader = evaders.resolve(evader)
+        self.evader = evader
         if observation_noise is None:
             from estimation import noise
             observation_noise = noise.GaussianPose(scenario.OBSERVATION_SIGMA_XY_M,
                                                    scenario.OBSERVATION_SIGMA_THETA_RAD)
         self.observation_noise = observation_noise
+        # The environment's control cycle (set by the task factories), for the spec's bounds.
+        self.control_timestep_s = _CONTROL_TIMESTEP_S
+        self._observation_bounds = None
         self.outcome = None
         self.evader_command = None
         super().__init__(random=random)
@@ -165,6 +185,7 @@ class Intercept(base.Task):
             self._random = self._own_random = np.random.RandomState(random)
 
     def initialize_episode(self, physics):
+        _check_seated(self.evader, "Intercept")
         evader_seed, evader_noise_seed, ball_noise_seed = self.random.randint(2**31 - 1, size=3)
         if self.start == "random":
             pursuer_pose, evader_pose = self._random_start()
@@ -236,6 +257,9 @@ class Intercept(base.Task):
 
     def before_step(self, action, physics):
         left, right = robot.wheel_pair(action, "action")
+        if self.normalised_actions:
+            low, high = self._wheel_range(physics)
+            left, right = low + (np.clip((left, right), -1.0, 1.0) + 1.0) * 0.5 * (high - low)
         geometry = self._pursuer_geometry
         v, omega = geometry.body_velocity(left, right)
         physics.set_wheel_speeds("pursuer", geometry.wheel_speeds(
@@ -294,7 +318,17 @@ class Intercept(base.Task):
         obs["ball_position_delay"] = np.array([float(self._ball_seen.delay_cycles)])
         obs["evader_has_ball"] = np.array([float(state.evader_has_ball)])
         obs["time"] = np.array([state.time])
+        # Only a measurement's noise at a bound could cross it; the spec promises the bounds.
+        for key, (low, high) in self._bounds(physics).items():
+            np.clip(obs[key], low, high, out=obs[key])
         return obs
+
+    def _bounds(self, physics):
+        if self._observation_bounds is None:
+            bounds = observation_bounds.by_kind(self, physics, self.control_timestep_s)
+            self._observation_bounds = {key: observation_bounds.of_entry(bounds, key, size)
+                                        for key, size in OBSERVATION_SIZES.items()}
+        return self._observation_bounds
 
     def get_reward(self, physics):
         """The paper's single payoff J (Eq. 11) of the true current state, in [0, 1]."""
@@ -312,19 +346,29 @@ class Intercept(base.Task):
         return float(features.single_payoff(d1, d2))
 
     def observation_spec(self, physics):
-        """Shapes of P's observation (all float64), without stepping the game."""
-        del physics
+        """P's observation (all float64) with the bounds the game allows each entry
+        (`observation_bounds`), without stepping the game."""
         return collections.OrderedDict(
-            (key, specs.Array((size,), np.float64, name=key))
-            for key, size in OBSERVATION_SIZES.items())
+            (key, specs.BoundedArray((size,), np.float64, low, high, name=key))
+            for (key, size), (low, high) in zip(OBSERVATION_SIZES.items(),
+                                                self._bounds(physics).values()))
 
     def action_spec(self, physics):
-        """P's wheel angular velocities (left, right) in rad/s, bounded by its actuators."""
+        """P's wheel angular velocities (left, right) in rad/s, bounded by its actuators, or
+        with normalised_actions those as fractions in [-1, 1] of the actuators' range."""
+        if self.normalised_actions:
+            return specs.BoundedArray((2,), float, -np.ones(2), np.ones(2),
+                                      name="pursuer_wheel_speeds_normalised")
+        low, high = self._wheel_range(physics)
+        return specs.BoundedArray((2,), float, low, high, name="pursuer_wheel_speeds_rad_s")
+
+    @staticmethod
+    def _wheel_range(physics):
+        """(low, high) arrays of P's (left, right) wheel commands, rad/s: the ctrlrange."""
         model = physics.model
         ids = [model.actuator(f"pursuer_{side}_wheel").id for side in ("left", "right")]
         low, high = model.actuator_ctrlrange[ids].T
-        return specs.BoundedArray((2,), float, low.copy(), high.copy(),
-                                  name="pursuer_wheel_speeds_rad_s")
+        return low.copy(), high.copy()
 
 
 class Channel:
@@ -349,9 +393,13 @@ def _clip(value, limit):
     return float(min(max(value, -limit), limit))
 
 
-def _check_finite(name, value):
-    if not isinstance(value, (int, float, np.floating, np.integer)) or not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
+def _check_seated(evader, owner):
+    """Raises TypeError, naming `owner`, unless `evader` is an object that can play E."""
+    if not (callable(evader) and callable(getattr(evader, "reset", None))):
+        raise TypeError(f"{owner}: evader must be an object with reset(random_state) and "
+                        f"__call__(state) -> EvaderCommand, got {evader!r} (pursuit_mj.suite.load"
+                        f" takes a name from pursuit_mj.evaders.NAMES, or None for the rule-based"
+                        f" evader)")
 
 
 def _check_pose(name, pose, size):
@@ -359,7 +407,7 @@ def _check_pose(name, pose, size):
     if len(pose) != size:
         raise ValueError(f"{name} must have {size} numbers, got {pose!r}")
     for value in pose:
-        _check_finite(name, value)
+        finite_number.check("Intercept", name, value)
     if not pitch.in_field(pose[0], pose[1]):
         raise ValueError(f"{name} {pose!r} lies outside the field x in [0, "
                          f"{scenario.FIELD_LENGTH_M}], y in [0, {scenario.FIELD_WIDTH_M}] m")

@@ -5,7 +5,7 @@ import typing
 
 import numpy as np
 
-from pursuit_mj.game import intercept, referee, scenario
+from pursuit_mj.game import intercept, referee
 
 _NAN5 = np.full(5, np.nan)
 _NAN55 = np.full((5, 5), np.nan)
@@ -114,69 +114,6 @@ def run_game(env, pursuer, reset_pursuer=True):
     trajectory = {key: _array(key, values) for key, values in rows.items()}
     return GameResult(outcome, outcome in intercept.PURSUER_WINS, float(physics.data.time),
                       trajectory, getattr(game_referee, "call", None))
-
-
-def identification(trajectory, after_s=1.0, contact_free=False, truth="motion",
-                   guess="observed", latency_cycles=0):
-    """(cycles, correct): the cycles in which P observed a virtual action (`observed_action`
-    >= 0, a fresh view of a dribbling E), from `after_s` s of game time on (None: all), and how
-    many of them name the truth of the cycle that the observation's measurement shows.
-
-    Row i's measurement shows E's pose at row j = i - latency_cycles, so it shows the cycle from
-    row j - 1 to row j. truth: "motion" (docs/scenario.md, Identification), the virtual action nearest E's true
-    mean turn rate over that cycle, wrap(theta_j - theta_(j-1)) / CONTROL_PERIOD_S from
-    `evader_pose`; or "command", the one nearest E's command over it (`evader_omega_command`
-    where a trajectory has it, else `evader_omega`, of row j - 1). guess: "observed", P's
-    observed action; or "motion", E's true mean turn rate over that cycle rounded the same way
-    (what a perfect filter would report: with truth="command", how often E's body shows what
-    E commands). contact_free keeps the cycles in which neither that cycle nor the one before
-    had P-E contact (`contact` of rows j - 1 and j - 2: the bodies touch at the end of a row's
-    cycle). `time` is needed for after_s, `contact` for contact_free."""
-    from estimation import ctrv
-    from estimation import identification as ident
-
-    if truth not in ("motion", "command"):
-        raise ValueError(f"truth must be 'motion' or 'command', got {truth!r}")
-    if guess not in ("observed", "motion"):
-        raise ValueError(f"guess must be 'observed' or 'motion', got {guess!r}")
-    if isinstance(latency_cycles, bool) or int(latency_cycles) != latency_cycles \
-            or latency_cycles < 0:
-        raise ValueError(f"latency_cycles must be an integer >= 0, got {latency_cycles}")
-    d = int(latency_cycles)
-    actions = scenario.EVADER_VIRTUAL_ACTIONS_RAD_S
-    observed = np.asarray(trajectory["observed_action"]).astype(int).ravel()
-    n = observed.size
-    # The true mean turn rate over the cycle that ends at each row (NaN at row 0).
-    motion = np.full(n, np.nan)
-    if truth == "motion" or guess == "motion":
-        theta = np.asarray(trajectory["evader_pose"], dtype=float).reshape(-1, 3)[:n, 2]
-        motion[1:theta.size] = ctrv.wrap_angle(np.diff(theta)) / scenario.CONTROL_PERIOD_S
-    # The command over the cycle that ends at each row.
-    command = np.full(n, np.nan)
-    if truth == "command":
-        key = "evader_omega_command" if "evader_omega_command" in trajectory else "evader_omega"
-        given = np.asarray(trajectory[key], dtype=float).ravel()[:max(n - 1, 0)]
-        command[1:1 + given.size] = given
-    rows = np.arange(1 + d, n)                     # observation rows; they show rows - d
-    shown = rows - d
-    target = motion if truth == "motion" else command
-    keep = (observed[rows] >= 0) & np.isfinite(target[shown])
-    if guess == "motion":
-        keep &= np.isfinite(motion[shown])
-    if after_s is not None:
-        keep &= np.asarray(trajectory["time"], dtype=float).ravel()[rows] >= after_s - 1e-9
-    if contact_free:
-        contact = np.asarray(trajectory["contact"], dtype=bool).ravel()
-        touched = np.zeros(n + 1, dtype=bool)         # touched[j]: contact at the end of row j-1
-        touched[1:1 + min(contact.size, n)] = contact[:n]
-        keep &= ~touched[shown] & ~touched[np.maximum(shown - 1, 0)]
-    if not keep.any():
-        return 0, 0
-    rows, shown = rows[keep], shown[keep]
-    expected = np.atleast_1d(ident.nearest_virtual_action(target[shown], actions))
-    named = (observed[rows] if guess == "observed" else
-             np.atleast_1d(ident.nearest_virtual_action(motion[shown], actions)))
-    return int(rows.size), int(np.sum(named == expected))
 
 
 def _array(key, values):

@@ -1,4 +1,5 @@
-"""The referee: how a game ends (docs/scenario.md, "How a game ends" and "Body contact"), in one place.
+"""The referee: how a game ends (docs/scenario.md, "How a game ends" and "Body contact"), in one
+place.
 
 One `Referee` per task judges the whole game: the task's termination asks it for the outcome
 after every control cycle (`judge`), the task's reward and P's planner take their capture zone
@@ -31,6 +32,7 @@ two cycles' positions.
 import math
 import typing
 
+from pursuit_mj import finite_number
 from pursuit_mj.game import capture_zone as capture_zone_mod
 from pursuit_mj.game import pitch, scenario
 
@@ -105,9 +107,7 @@ class Referee:
         for name, value in dict(foul_contact_s=foul_contact_s, contact_gap_s=contact_gap_s,
                                 pushed_out_s=pushed_out_s,
                                 fault_margin_mps=fault_margin_mps).items():
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-                    math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+            finite_number.check("Referee", name, value, ">= 0")
         self.contact = contact
         self.foul_contact_s = float(foul_contact_s)
         self.contact_gap_s = float(contact_gap_s)

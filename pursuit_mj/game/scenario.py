@@ -21,6 +21,11 @@ GOAL_CENTRE_XY_M = (10.0, 2.5)
 CONTROL_PERIOD_S = 0.1
 TIME_LIMIT_S = 30.0
 
+# The intercept tasks, by how a game starts (settled): the paper's dribble from a start angle, a
+# shot, and poses drawn at random (the start set of training and of held-out games).
+TASKS = ("dribble", "shot", "random")
+RANDOM_TASK = "random"
+
 # Players (paper).
 PURSUER_START_POSE = (7.5, 2.5, np.pi)      # x m, y m, theta rad
 EVADER_START_XY_M = (5.0, 2.5)
@@ -58,5 +63,6 @@ OBSERVATION_SIGMA_XY_M = 0.02
 OBSERVATION_SIGMA_THETA_RAD = 0.02
 
 # The paper's Table 1.
+TABLE1_TASK = "dribble"
 TABLE1_START_ANGLES_RAD = (0.0, 0.2, 0.4, 0.6, 0.8, 0.9, 1.0, 1.05, 1.15, 1.25)
 TABLE1_GAMES = 50

@@ -26,11 +26,11 @@ The referee judges a whole contact by its mean closing speeds; the rule asks it 
 contact sample, which is where the prediction knows both players' motion.
 """
 
-import math
 import typing
 
 import numpy as np
 
+from pursuit_mj import finite_number
 from pursuit_mj.game import referee
 
 # Pairs above which the samples are first screened for the players' reach.
@@ -42,17 +42,6 @@ KINDS = ("clear", "capture", "pursuer_fault", "stopped", "evader_fault", "play_o
 BRAKING_MPS2 = 4.0
 # What P runs at its speed before a new command takes hold: one control cycle (s).
 REACTION_S = 0.1
-
-
-def check_non_negative(name, value, *, positive=False, meaning=""):
-    """value as a float if it is a finite number >= 0 (> 0 where positive), else ValueError
-    naming it (and saying what it is: meaning)."""
-    if (isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer,
-                                                                        np.floating))
-            or not math.isfinite(value) or value < 0.0 or (positive and value == 0.0)):
-        bound = "> 0" if positive else ">= 0"
-        raise ValueError(f"{name} must be a finite number {bound}{meaning}, got {value!r}")
-    return float(value)
 
 
 class BrakeRule(typing.NamedTuple):
@@ -67,9 +56,9 @@ class BrakeRule(typing.NamedTuple):
     def checked(cls, braking_mps2=BRAKING_MPS2, reaction_s=REACTION_S,
                 fault_margin_mps=referee.FOUL_DEFAULTS["fault_margin_mps"]):
         """A BrakeRule, each number checked (ValueError naming a bad one)."""
-        return cls(check_non_negative("braking_mps2", braking_mps2, positive=True),
-                   check_non_negative("reaction_s", reaction_s),
-                   check_non_negative("fault_margin_mps", fault_margin_mps))
+        return cls(finite_number.check("BrakeRule", "braking_mps2", braking_mps2, "> 0"),
+                   finite_number.check("BrakeRule", "reaction_s", reaction_s, ">= 0"),
+                   finite_number.check("BrakeRule", "fault_margin_mps", fault_margin_mps, ">= 0"))
 
     def stopping_m(self, speed_mps):
         """How far P runs from speed_mps before it stands (m)."""

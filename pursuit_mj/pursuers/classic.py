@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from pursuit_mj import finite_number
 from pursuit_mj.game import capture_zone, pitch
 from pursuit_mj.pursuers import observer
 
@@ -60,8 +61,7 @@ class PurePursuit(_SteeringPursuer):
     name = "pure_pursuit"
 
     def __init__(self, gain_per_s=4.0, **kwargs):
-        if not (math.isfinite(gain_per_s) and gain_per_s > 0.0):
-            raise ValueError(f"gain_per_s must be a finite number > 0 (1/s), got {gain_per_s!r}")
+        finite_number.check("PurePursuit", "gain_per_s", gain_per_s, "> 0", "1/s")
         super().__init__(**kwargs)
         self.gain_per_s = float(gain_per_s)
 
@@ -77,10 +77,9 @@ class ProportionalNavigation(_SteeringPursuer):
     name = "proportional_navigation"
 
     def __init__(self, navigation_constant=3.0, gain_per_s=4.0, **kwargs):
-        for label, value in (("navigation_constant", navigation_constant),
-                             ("gain_per_s", gain_per_s)):
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{label} must be a finite number > 0, got {value!r}")
+        finite_number.check("ProportionalNavigation", "navigation_constant",
+                            navigation_constant, "> 0")
+        finite_number.check("ProportionalNavigation", "gain_per_s", gain_per_s, "> 0", "1/s")
         super().__init__(**kwargs)
         self.navigation_constant = float(navigation_constant)
         self.gain_per_s = float(gain_per_s)

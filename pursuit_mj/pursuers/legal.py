@@ -39,6 +39,7 @@ import math
 
 import numpy as np
 
+from pursuit_mj import finite_number
 from pursuit_mj.game import scenario, situations
 from pursuit_mj.pursuers import braking, contact, decision, planner
 from pursuit_mj.pursuers import prediction as prediction_mod
@@ -80,11 +81,11 @@ def check_legal(legal):
     return bool(legal)
 
 
-def check_contact_weight(weight):
+def check_contact_weight(weight, owner):
     """Returns contact_weight as a float if it is a finite number >= 0, else raises ValueError
-    naming it."""
-    return braking.check_non_negative("contact_weight", weight, meaning=" (the weight of the "
-                                      "contact feature, per metre of overlap)")
+    naming it and `owner`, the class that takes it."""
+    return finite_number.check(owner, "contact_weight", weight, ">= 0",
+                               "the weight of the contact feature, per metre of overlap")
 
 
 def check_evader_speed(evader_speed):
@@ -148,7 +149,7 @@ class LegalPlanner(planner.PlannerBase):
                              f"{acceleration_mps2!r}")
         self.sample_s = float(sample_s)
         self.samples = int(round(samples))
-        self.contact_weight = check_contact_weight(contact_weight)
+        self.contact_weight = check_contact_weight(contact_weight, type(self).__name__)
         self.payoff = payoff_mod.Payoff() if payoff is None else payoff
         self.speeds_mps = np.asarray(speeds_mps, dtype=float)
         self.turn_rates_rad_s = np.asarray(turn_rates_rad_s, dtype=float)

@@ -28,9 +28,9 @@ def default_evader_filter():
     the control period, assuming the task's default vision noise (scenario's sigmas). Of the
     filters, the IMM is the one that meets the manoeuvring targets (omega RMSE under half the
     finite difference's, identification >= 80 %, NEES <= 10 at sigma 0.03, on segments of 1.5 s
-    and longer: tests/test_estimation_manoeuvring.py) and identifies more of E's actions in the game, at about four
-    times the single UKF's cost a cycle (0.3-0.5 ms against 0.06-0.11, README's estimation
-    table; `filters.make("ctrv_ukf", ...)` remains one argument away)."""
+    and longer: tests/test_estimation_manoeuvring.py) and identifies more of E's actions in the
+    game, at several times the single UKF's cost a cycle (the README's estimation table has the
+    measured figures; `filters.make("ctrv_ukf", ...)` remains one argument away)."""
     from estimation import filters, noise
     return filters.make("ctrv_imm", dt=scenario.CONTROL_PERIOD_S,
                         measurement_noise=noise.GaussianPose(scenario.OBSERVATION_SIGMA_XY_M,

@@ -1,7 +1,8 @@
 """Payoff evaluation (paper, section 2.1): the features, the single payoff, the expected payoff.
 
-- d1 (`d1_intercept`): P to the intercepting point, the centre of E's capture zone;
-- d2 (`d2_shooting_line`): P to E's possible shooting line, from E's ball to the goal's centre;
+- d1 (`features.d1_intercept`): P to the intercepting point, the centre of E's capture zone;
+- d2 (`features.d2_shooting_line`): P to E's possible shooting line, from E's ball to the goal's
+  centre;
 - the single payoff J = w1 exp(-d1 / k) + w2 exp(-d2 / k) (Eq. 6 and 11; the paper's w = 0.5,
   0.5 and k = 10 m), which P maximises;
 - the expected payoff sum_j p(u_j) J(w_i, u_j) over E's virtual actions (Eq. 7).
@@ -11,15 +12,12 @@ of P's and E's predicted states at once, arranged for speed (one small matrix pr
 the position along the shooting line and the distance across it); tests hold it to the features.
 """
 
-import math
 import typing
 
 import numpy as np
 
+from pursuit_mj import finite_number
 from pursuit_mj.game import features, scenario
-
-d1_intercept = features.d1_intercept
-d2_shooting_line = features.d2_shooting_line
 
 
 class Targets(typing.NamedTuple):
@@ -68,12 +66,12 @@ class Payoff:
 
     def __init__(self, weights=features.PAPER_WEIGHTS, scale_m=features.PAPER_SCALE_M):
         weights = tuple(weights)
-        if len(weights) != 2 or not all(_finite_number(w) for w in weights):
-            raise ValueError(f"weights must be two finite numbers (for d1 and d2), got {weights!r}")
-        if not (_finite_number(scale_m) and scale_m > 0.0):
-            raise ValueError(f"scale_m must be a finite number > 0 (metres), got {scale_m!r}")
-        self.weights = tuple(float(w) for w in weights)
-        self.scale_m = float(scale_m)
+        if len(weights) != 2:
+            raise ValueError(f"Payoff: weights must be two finite numbers (w1 for d1, w2 for d2), "
+                             f"got {weights!r}")
+        self.weights = tuple(finite_number.check("Payoff", f"weights[{i}]", w, what=f"w{i + 1}")
+                             for i, w in enumerate(weights))
+        self.scale_m = finite_number.check("Payoff", "scale_m", scale_m, "> 0", "m")
 
     def __repr__(self):
         return f"Payoff(weights={self.weights}, scale_m={self.scale_m})"
@@ -184,8 +182,3 @@ def _shooting_lines(ball, goal):
         u[zero] = (1.0, 0.0)
         u /= np.where(zero, 1.0, length)[:, None]
     return u, length
-
-
-def _finite_number(value):
-    return (not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
-            and math.isfinite(value))

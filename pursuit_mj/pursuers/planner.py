@@ -8,6 +8,7 @@ predict and how they score a pair of paths; the skeleton below is written once f
 
 import numpy as np
 
+from pursuit_mj import finite_number
 from pursuit_mj.game import capture_zone as capture_zone_mod
 from pursuit_mj.game import situations
 
@@ -46,8 +47,7 @@ class PlannerBase:
         if search == "beam" and (isinstance(beam_width, bool) or not isinstance(
                 beam_width, (int, np.integer)) or beam_width < 1):
             raise ValueError(f"beam_width must be a positive integer, got {beam_width!r}")
-        if not (np.isfinite(step_s) and step_s > 0.0):
-            raise ValueError(f"step_s must be a finite number of seconds > 0, got {step_s!r}")
+        finite_number.check(type(self).__name__, "step_s", step_s, "> 0", "s")
         self.search = search
         self.beam_width = int(beam_width) if search == "beam" else None
         self.step_s = float(step_s)

@@ -57,7 +57,7 @@ class PredictivePursuer(observer.ObservingPursuer):
         super().__init__(evader_filter, ball_filter, identify)
         horizon = decision.check_horizon(horizon)
         self.legal = legal_mod.check_legal(legal)
-        contact_weight = legal_mod.check_contact_weight(contact_weight)
+        contact_weight = legal_mod.check_contact_weight(contact_weight, type(self).__name__)
         legal_prediction = legal_mod.check_prediction(legal_prediction)
         if evader_speed is None:        # each form's own
             evader_speed = legal_mod.DEFAULT_EVADER_SPEED if self.legal else "constant"

@@ -11,12 +11,13 @@ once the new file is complete, so a failed save leaves the old file as it was.
 """
 
 import json
-import math
 import os
 import pathlib
 import tempfile
 
 import numpy as np
+
+from pursuit_mj import finite_number
 
 FORMAT = "pursuit-mj preference table"
 VERSION = 1
@@ -39,8 +40,7 @@ class PreferenceTable:
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
         for name, value in (("c0", c0), ("c", c)):
-            if not (_is_number(value) and math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+            finite_number.check("PreferenceTable", name, value, ">= 0")
         if not (_is_number(forgetting) and 0.0 < forgetting <= 1.0):
             raise ValueError(f"forgetting must be a number in (0, 1], got {forgetting!r}")
         self.c0, self.c, self.forgetting = float(c0), float(c), float(forgetting)

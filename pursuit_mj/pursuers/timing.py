@@ -44,7 +44,8 @@ LEGAL_SPEED_NOW_MPS = 1.2
 _LEGAL_REPEATS = {1: 2000, 2: 200, 3: 10, 4: 3}
 
 
-def make_pursuer(horizon, search="auto", beam_width=8, table=None, legal=False, **legal_kwargs):
+def mid_game_pursuer(horizon, search="auto", beam_width=8, table=None, legal=False,
+                     **legal_kwargs):
     """A self-adaptive pursuer (its filters unused here) holding `table` (learned_table()), in
     the paper's form or the legal one (legal=True, moving at LEGAL_SPEED_NOW_MPS; legal_kwargs:
     its options, e.g. legal_prediction="hold")."""
@@ -73,7 +74,7 @@ def decision_ms(horizon, repeats=None, search="auto", beam_width=8, legal=False,
     """Median wall time in ms of one self_adaptive decision at `horizon` (1 .. 4) on one core,
     after a warm-up. search='auto': exhaustive up to k = 3, beam at k = 4 (the legal form:
     exhaustive at k = 1, its beam from k = 2; legal_kwargs: its options)."""
-    pursuer = make_pursuer(horizon, search, beam_width, legal=legal, **legal_kwargs)
+    pursuer = mid_game_pursuer(horizon, search, beam_width, legal=legal, **legal_kwargs)
     view = observer.View(EVADER_ESTIMATE, np.zeros(4), None, 0, True)
     defaults = _LEGAL_REPEATS if legal else _DEFAULT_REPEATS
     repeats = defaults.get(horizon, 10) if repeats is None else int(repeats)

@@ -3,7 +3,8 @@
 MuJoCo's rolling friction makes a sphere hop (PHYSICS-NOTES), so the ball is a condim-3 sphere and
 rolling resistance is a force applied at its centre from our own step loop, opposite its
 horizontal velocity, set again every physics step near the stop or in contact and every
-HOLD_STEPS steps while the ball rolls freely (its direction cannot change in between). For a ball that rolls without slipping a centre force F gives the deceleration
+HOLD_STEPS steps while the ball rolls freely (its direction cannot change in between). For a
+ball that rolls without slipping a centre force F gives the deceleration
 a = F / (m (1 + I / (m r^2))), so F = m (1 + I / (m r^2)) a, with m, I and r read from the model
 (1.4 m a for the solid sphere MuJoCo makes). The force fades linearly to zero below a small speed
 so that a resting ball stays at rest instead of being pushed back and forth.
@@ -13,6 +14,8 @@ import math
 
 import mujoco
 import numpy as np
+
+from pursuit_mj import finite_number
 
 # The ball after a shot (the paper's): it leaves at SHOT_SPEED_MPS along the shooter's heading
 # and decelerates at DECELERATION_MPS2 (about 6.25 m in about 2.5 s). The game's rules read
@@ -31,10 +34,8 @@ class RollingResistance:
 
     def __init__(self, model, deceleration_mps2=DECELERATION_MPS2,
                  fade_speed_mps=FADE_SPEED_MPS, body="ball"):
-        if not (math.isfinite(deceleration_mps2) and deceleration_mps2 >= 0.0):
-            raise ValueError(f"deceleration_mps2 must be finite and >= 0, got {deceleration_mps2!r}")
-        if not (math.isfinite(fade_speed_mps) and fade_speed_mps > 0.0):
-            raise ValueError(f"fade_speed_mps must be finite and > 0, got {fade_speed_mps!r}")
+        finite_number.check("RollingResistance", "deceleration_mps2", deceleration_mps2, ">= 0")
+        finite_number.check("RollingResistance", "fade_speed_mps", fade_speed_mps, "> 0")
         body_id = model.body(body).id
         mass = float(model.body_mass[body_id])
         radius = float(model.geom(body).size[0])

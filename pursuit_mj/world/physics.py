@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 
-from pursuit_mj.world import ball, robot, scene
+from pursuit_mj.world import ball, graphics, robot, scene
 
 
 class Physics(dm_mujoco.Physics):
@@ -32,6 +32,11 @@ class Physics(dm_mujoco.Physics):
         physics = cls.from_model(dm_mujoco.wrapper.MjModel(model))
         physics.set_ball_deceleration(ball_deceleration_mps2)
         return physics
+
+    def _make_rendering_contexts(self):
+        # GL is loaded with the first frame, not on import (world.graphics says why).
+        graphics.load()
+        super()._make_rendering_contexts()
 
     def _reload_from_data(self, data):
         super()._reload_from_data(data)

@@ -55,8 +55,8 @@ def _failed(unit, error):
 
 def _warm(_):
     """Imports what a game needs, so that a timed run does not count the workers' start-up."""
-    from pursuit_mj import pursuers
-    from pursuit_mj.game import play, suite  # noqa: F401
+    from pursuit_mj import pursuers, suite  # noqa: F401
+    from pursuit_mj.game import play  # noqa: F401
     return os.getpid()
 
 

@@ -28,7 +28,7 @@ import traceback
 
 import numpy as np
 
-from pursuit_mj.experiments.study import measures
+from pursuit_mj.experiments.study import measures, schema
 from pursuit_mj.game import scenario
 
 
@@ -126,8 +126,7 @@ class Games:
         """The chain's environment: the cell's task, start, noise, time limit, evader (one
         object for the chain, so that an evader that counts its games, the switcher, sees the
         chain) and keyword arguments; each game reseeds it."""
-        from pursuit_mj import evaders
-        from pursuit_mj.game import suite
+        from pursuit_mj import evaders, suite
 
         task_kwargs = {**dict(cell.task_kwargs), "observation_noise": noise_model(cell.noise),
                        "time_limit_s": cell.time_limit_s,
@@ -140,7 +139,7 @@ class Games:
         """A new pursuer for the cell's chain, running the cell's filter (the pursuer's own
         for "default")."""
         kwargs = dict(cell.pursuer_kwargs)
-        if cell.filter != "default":
+        if cell.filter != schema.DEFAULT_FILTER:
             kwargs.update(evader_filter=FilterFactory(cell.filter, cell.assumed_noise),
                           ball_filter=BallFilterFactory(cell.assumed_noise))
         return make_pursuer(cell.pursuer, env=env, horizon=cell.horizon, **kwargs)

@@ -5,8 +5,8 @@ The digest covers whole packages, GAME_PACKAGES: every file of the world, the ga
 evaders, the pursuers, the models, `estimation`, and the study package that seeds, plays and
 measures the games. What only presents or drives runs (the command line, the other experiments,
 atomic file writing) lies outside them. To the files it adds the versions of the libraries in
-LIBRARIES and Python's. A change to any of them gives another digest; a study database records the digest it
-was created with (`study.store`), and resuming it with another is refused.
+LIBRARIES and Python's. A change to any of them gives another digest; a study database records
+the digest it was created with (`study.store`), and resuming it with another is refused.
 """
 
 import functools

@@ -33,6 +33,7 @@ import numpy as np
 from scipy import stats
 
 from pursuit_mj.experiments.study import measures, outcomes, provenance
+from pursuit_mj.game import scenario
 
 FILES = ("report.md", "summary.json", "win_rate.png", "identification.png", "filter.png")
 _LEVEL_ROUND = 12
@@ -240,11 +241,34 @@ def _num(value, digits=3):
     return "-" if value is None or math.isnan(value) else f"{value:.{digits}g}"
 
 
+# A sequence longer than this is written by its length: an evader's parameters, say.
+_LONGEST_WRITTEN = 8
+
+
+def kwargs_text(items):
+    """'legal = True, step_s = 0.5': keyword arguments ((name, value), ...) as text, a long
+    sequence as '(322 values)'."""
+    def value_text(value):
+        if isinstance(value, (tuple, list)) and len(value) > _LONGEST_WRITTEN:
+            return f"({len(value)} values)"
+        return repr(value)
+    return ", ".join(f"{name} = {value_text(value)}" for name, value in items)
+
+
+def per_name_text(table, what):
+    """A study's keyword arguments per name, ((name or "" for every one, ((key, value), ...)),
+    ...), as text: 'legal = True' where they are every `what`'s alone, else 'every pursuer:
+    legal = True; self_adaptive: c0 = 2.0'."""
+    if all(name == "" for name, _ in table):
+        return "; ".join(kwargs_text(items) for _, items in table)
+    return "; ".join(f"{name or f'every {what}'}: {kwargs_text(items)}" for name, items in table)
+
+
 def markdown(study, summary, runs, code=None, libraries=None):
     """The report's Markdown text; code: the digest of the code that played the games;
     libraries: {library: version} of the libraries and Python that played them."""
     d = study.describe()
-    starts = "random starts" if study.task == "random" else (
+    starts = "random starts" if study.task == scenario.RANDOM_TASK else (
         "start angles " + ", ".join(f"{a:g}" for a in study.start_angles) + " rad")
     lines = [f"# Noise study: {study.name}", ""]
     several = len(study.evaders) > 1        # an evader column only where the grid varies E
@@ -264,13 +288,15 @@ def markdown(study, summary, runs, code=None, libraries=None):
               f"- {sum(c['games'] for c in summary['cells'])} games stored of "
               f"{study.total_games}; {len(summary['failed'])} failed"]
     if code:
-        lines.append(f"- games played by code `{code}` (`pursuit_mj.experiments.study.provenance`: the "
-                     "game's sources, the models and the library versions)")
+        lines.append(f"- games played by code `{code}` (`pursuit_mj.experiments.study."
+                     "provenance`: the game's sources, the models and the library versions)")
     if libraries:
         lines.append(f"- libraries: {provenance.libraries_text(libraries)}")
-    for what, items in (("task", study.task_kwargs), ("pursuers", study.pursuer_kwargs)):
-        if items:
-            lines.append(f"- {what} keyword arguments: {items!r}")
+    if study.task_kwargs:
+        lines.append(f"- the task's keyword arguments: {kwargs_text(study.task_kwargs)}")
+    for what, table in (("pursuer", study.pursuer_kwargs), ("evader", study.evader_kwargs)):
+        if table:
+            lines.append(f"- the {what}s' keyword arguments: {per_name_text(table, what)}")
     for run in runs:
         if run["finished_unix"] and run["games"]:
             seconds = run["finished_unix"] - run["started_unix"]
@@ -288,7 +314,8 @@ def markdown(study, summary, runs, code=None, libraries=None):
               "P-E contact in that cycle or the one before; E's command: the same cycles "
               "judged against E's command instead. RMSE pooled over "
               "cycles (median game: the median of the games' own position RMSE); NEES: mean "
-              f"over cycles (consistent: {measures.STATE_DIM}) and fraction inside the 95 % band.", "",
+              f"over cycles (consistent: {measures.STATE_DIM}) and fraction inside the 95 % "
+              "band.", "",
               "| noise level | filter | pursuer | " + ("evader | " if several else "")
               + "k | start (rad) | games | wins | interceptions | E's fouls | win rate "
               "[95 %] | interception rate [95 %] | outcomes | identification [95 %] | "

@@ -1,8 +1,15 @@
-"""A dm_control-style suite of the intercept game: `load(domain, task)`, `ALL_TASKS`, tags."""
+"""A dm_control-style suite of the intercept game: `load(domain, task)`, `ALL_TASKS`, tags.
+
+The suite is where the game's tasks meet the evaders: a task (`pursuit_mj.game.intercept`) takes
+E as an object, and `load` turns the `evader` task argument into one (None: the rule-based
+evader; a name from `pursuit_mj.evaders.NAMES`; an object as it is). So it sits above both
+packages, in a layer of its own, and is `pursuit_mj.suite`.
+"""
 
 import collections
 import inspect
 
+from pursuit_mj import evaders
 from pursuit_mj.game import intercept
 
 _DOMAINS = {"intercept": intercept}
@@ -28,8 +35,9 @@ def load(domain_name, task_name, task_kwargs=None, environment_kwargs=None, visu
     """A `control.Environment` for `task_name` of `domain_name`.
 
     task_kwargs go to the task (start_angle, random, evader, observation_noise, limits, ...);
-    environment_kwargs to `dm_control.rl.control.Environment`. Unknown names raise ValueError
-    listing the valid ones.
+    `evader` may be None (the rule-based evader, the default), a name from
+    `pursuit_mj.evaders.NAMES` or an evader object. environment_kwargs go to
+    `dm_control.rl.control.Environment`. Unknown names raise ValueError listing the valid ones.
     """
     del visualize_reward  # accepted for dm_control compatibility; the scene has no reward colours
     if domain_name not in _DOMAINS:
@@ -44,5 +52,5 @@ def load(domain_name, task_name, task_kwargs=None, environment_kwargs=None, visu
         inspect.signature(intercept.Intercept).bind(**task_kwargs)
     except TypeError as error:
         raise ValueError(f"bad task_kwargs for {domain_name}/{task_name}: {error}") from None
+    task_kwargs["evader"] = evaders.resolve(task_kwargs.get("evader"))
     return factory(environment_kwargs=environment_kwargs, **task_kwargs)
-
