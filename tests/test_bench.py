@@ -12,7 +12,7 @@ from pursuit_mj.pursuers import timing
 KEYS = {"physics_rtf", "env_step_ratio", "closed_loop_rtf", "closed_loop_fraction",
         "decision_ms", "filter_update_ms", "render_fps", "table1_s", "study_scaling", "notes",
         "cruising_physics_rtf", "env_step_ratio_total", "closed_loop_fraction_total",
-        "filter_update_between_us"}
+        "filter_update_between_us", "team_decision_ms"}
 
 
 @pytest.fixture(scope="module")
@@ -69,6 +69,15 @@ def test_only_takes_the_json_keys_and_the_measurement_names(capsys):
         bench.measurements_for(["physics"])
     assert cli.main(["bench", "--quick", "--only", "physics", "--json"]) == 2
     assert "unknown figure(s) physics; valid: " in capsys.readouterr().err
+
+
+def test_the_team_decision_figure_is_measured_beside_the_legal_forms():
+    # A smoke test of team_decision_ms: no time is asserted here (its target is the bench's).
+    results = json.loads(bench.to_json(bench.run(quick=True, only=["team_decision_ms"])))
+    assert isinstance(results["team_decision_ms"], float) and results["team_decision_ms"] > 0
+    assert results["notes"] == {}
+    assert bench.measurements_for(["team_decision_ms"]) == ("team_decision_ms",)
+    assert ("team_decision_ms", 10.0, "<=") in bench.TARGETS
 
 
 @pytest.mark.slow

@@ -316,7 +316,8 @@ def test_the_planner_follows_the_tasks_zone_through_run_game():
     # A steering law aims at the deep zone's centre too.
     steering = pursuers.make("pure_pursuit")
     steering.use_referee(env.task.referee)
-    view = type("View", (), {"has_ball": True, "evader": np.r_[evader, 1.5, 0.0]})()
+    view = type("View", (), {"has_ball": True, "evader": np.r_[evader, 1.5, 0.0],
+                             "ball": np.zeros(4)})()
     assert steering.target(view)[0] == pytest.approx(zone.centre(5.0, 2.5, 0.3, 0.25))
 
 
@@ -365,3 +366,42 @@ def test_play_on_gives_table1s_learning_chain_and_foul_changes_it():
             results[contact].append((result.outcome, round(result.duration, 6)))
     assert results["play_on"] == SELF_ADAPTIVE_CHAIN
     assert results["foul"] != results["play_on"]
+
+
+def test_the_zone_is_placed_in_one_place_for_a_dribble_a_shot_and_a_ball_at_rest():
+    zone = capture_zone.CaptureZone(0.5, 0.6, evader_front_m=0.3)
+    assert zone.placement(True, (1.0, 2.0, 0.5), (9.0, 9.0, 1.0, 1.0)) == (1.0, 2.0, 0.5, 0.3)
+    x, y, heading, offset = zone.placement(False, (1.0, 2.0, 0.5), (4.0, 3.0, 0.0, -2.0))
+    assert (x, y, offset) == (4.0, 3.0, 0.0) and heading == pytest.approx(-np.pi / 2)
+    assert zone.placement(False, (1.0, 2.0, 0.5), (4.0, 3.0, 0.0, 0.0))[2] == 0.0
+    # The centre of the placed zone: 0.3 + 0.25 m ahead of E along its heading.
+    cx, cy = zone.centre(*zone.placement(True, (1.0, 2.0, 0.0), (0, 0, 0, 0)))
+    assert (cx, cy) == pytest.approx((1.55, 2.0))
+
+
+def test_the_rules_arrive_as_one_object_and_the_task_judges_by_its_own_copy():
+    rules = referee.Referee("play_on", capture_zone=capture_zone.CaptureZone(1.5, 1.0))
+    env = suite.load("intercept", "dribble", task_kwargs={"rules": rules, "time_limit_s": 5.0})
+    judge = env.task.referee
+    assert judge is not rules and judge.contact == "play_on" and judge.time_limit_s == 5.0
+    assert judge.capture_zone == rules.capture_zone
+    shorthand = suite.load("intercept", "dribble", task_kwargs={
+        "contact": "play_on", "capture_zone_depth_m": 1.5, "capture_zone_width_m": 1.0})
+    assert repr(shorthand.task.referee) == repr(judge)
+    with pytest.raises(ValueError, match="rules= or as contact, foul_contact_s, not both"):
+        suite.load("intercept", "dribble", task_kwargs={
+            "rules": rules, "contact": "pass_through", "foul_contact_s": 1.0})
+    with pytest.raises(TypeError, match="rules must be a referee.Referee"):
+        suite.load("intercept", "dribble", task_kwargs={"rules": "play_on"})
+
+
+def test_the_one_v_one_call_and_capture_name_the_pursuer():
+    ref, outcome = _judged([(0.005 * i, 0.4, 0.25) for i in range(70)])
+    assert outcome == "pursuer_foul" and ref.call.pursuer == "pursuer"
+    assert ref.pair_contacts == {("pursuer", "evader"): ref.contacts} and ref.captured_by is None
+    env = suite.load("intercept", "dribble", task_kwargs={
+        "pursuer_start": (5.0 + 0.25 + 1.2, 2.9, math.pi), "start_angle": 0.0, "random": 0,
+        "observation_noise": noise.Exact(), **DEEP})
+    env.reset()
+    env.step(np.zeros(2))
+    assert env.task.outcome == "capture" and env.task.referee.captured_by == "pursuer"

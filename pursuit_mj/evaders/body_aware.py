@@ -4,7 +4,8 @@ Under the foul rules (docs/scenario.md, "Body contact") the robot that closes fa
 contact is at fault. The foul-aware evader looks half a second ahead with P holding its motion,
 so it still runs into a P that brakes in its way, and where P blocks it, it stops and lets the
 clock run. This evader plays the same three rules (`RuleBasedEvader`, with its thresholds) and
-checks each command, on the true state, against four futures of P:
+checks each command, on the true state, against four futures of P, for every pursuer P in
+`state.pursuers` (a team's pursuers each; in the 1-v-1 game the one P):
 
 - P holds its speed and turn rate; P brakes to a stop at `pursuer_braking_mps2` along its
   present arc (its turn rate falls with its speed); P stands where it is; P turns toward E's
@@ -14,12 +15,12 @@ checks each command, on the true state, against four futures of P:
 - Both footprints (`pursuit_mj.world.footprint`) are sampled every `sample_s` (0.1 s, E's
   control cycle) for `horizon_s` (1.0 s, well over E's 0.375 s stop from full speed), as chained
   arcs of `robot.unicycle`, all candidates against all futures at once.
-- A command is safe if, against every future and at every sample, E's footprint grown by `gap_m`
-  on every side overlaps P's by no more than it does now, or than P's own motion would bring
-  onto E left where it stands (a P that drives into E's place is P's to answer for; E only must
-  not add to it), and if the ball at E's dribbler comes no closer to a line (the goal line
-  inside the mouth aside) than the rules' `edge_margin_m`, or than it is now (a ball out is
-  P's win as surely as a foul).
+- A command is safe if, against every future of every pursuer and at every sample, E's
+  footprint grown by `gap_m` on every side overlaps that P's by no more than it does now, or
+  than P's own motion would bring onto E left where it stands (a P that drives into E's place
+  is P's to answer for; E only must not add to it), and if the ball at E's dribbler comes no
+  closer to a line (the goal line inside the mouth aside) than the rules' `edge_margin_m`, or
+  than it is now (a ball out is P's win as surely as a foul).
 
 E takes the rules' command where it is safe, and a shot (rule 1) always: it is never held back.
 Otherwise E goes round: among the safe candidates at full speed (E's speed), then at half speed,
@@ -228,13 +229,27 @@ class BodyAwareEvader:
 
     def _safe(self, state, motion):
         """(clear, not_at_fault), bool arrays with one entry per candidate, each with the ball
-        kept in: clear where E's grown footprint overlaps P's, against every future of P and at
-        every sample, no more than it does now (or than P's own motion would bring onto E left
-        where it stands); not_at_fault where, against every future, the first sample beyond
-        that has P closing faster than E by more than fault_margin_mps (each one's velocity
-        toward the other's centre, as the referee compares them): a contact P drives into,
-        P's fault. motion: `_evader_motion` of the candidates."""
-        e, p = state.evader, state.pursuer
+        kept in and each against every pursuer in `state.pursuers` (`_apart_from`). motion:
+        `_evader_motion` of the candidates."""
+        e = state.evader
+        ex, ey, et, _ = motion                                        # (C, S)
+        clear = not_at_fault = np.ones(ex.shape[0], dtype=bool)
+        for p in state.pursuers:
+            clear_of_p, not_at_fault_p = self._apart_from(p, e, motion)
+            clear, not_at_fault = clear & clear_of_p, not_at_fault & not_at_fault_p
+        # The ball kept in: no closer to a line than the rules' edge margin, or than now.
+        keep_m = min(self._ball_margin_m(e.x, e.y, e.theta), self.rules.edge_margin_m)
+        inside = np.all(self._ball_margin_m(ex, ey, et) >= keep_m - _DEPTH_TOLERANCE_M, axis=1)
+        return clear & inside, not_at_fault & inside
+
+    def _apart_from(self, p, e, motion):
+        """(clear, not_at_fault) against the pursuer `p`, bool arrays with one entry per
+        candidate: clear where E's grown footprint overlaps P's, against every future of P and
+        at every sample, no more than it does now (or than P's own motion would bring onto E
+        left where it stands); not_at_fault where, against every future, the first sample
+        beyond that has P closing faster than E by more than fault_margin_mps (each one's
+        velocity toward the other's centre, as the referee compares them): a contact P drives
+        into, P's fault. e: E's RobotState now; motion: `_evader_motion` of the candidates."""
         ex, ey, et, ev = motion                                       # (C, S)
         px, py, pt, pv = self._pursuer_paths(p, e)                    # (F, S)
         depth = footprint.overlap_depth(px[None] - ex[:, None], py[None] - ey[:, None],
@@ -258,11 +273,7 @@ class BodyAwareEvader:
         p_closing = -pv[f, first] * (np.cos(pt[f, first]) * dx + np.sin(pt[f, first]) * dy) / norm
         p_fault = p_closing > e_closing + self.fault_margin_mps
         apart = ~touching.any(axis=2)                                 # (C, F)
-        clear, not_at_fault = np.all(apart, axis=1), np.all(apart | p_fault, axis=1)
-        # The ball kept in: no closer to a line than the rules' edge margin, or than now.
-        keep_m = min(self._ball_margin_m(e.x, e.y, e.theta), self.rules.edge_margin_m)
-        inside = np.all(self._ball_margin_m(ex, ey, et) >= keep_m - _DEPTH_TOLERANCE_M, axis=1)
-        return clear & inside, not_at_fault & inside
+        return np.all(apart, axis=1), np.all(apart | p_fault, axis=1)
 
     def _ball_margin_m(self, x, y, theta):
         """How far (m) a ball at E's dribbler lies inside the field for E at (x, y, theta),

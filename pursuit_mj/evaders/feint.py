@@ -1,17 +1,18 @@
 """A feinting evader: it shows P one side, then breaks to the other.
 
 E dribbles to the goal (a proportional turn toward the goal's centre, as the rule-based evader's
-rule 3) until P's centre comes within `trigger_range_m` of E's and within
-+-`trigger_half_angle_rad` of E's heading. Then, on the true state and by the game clock:
+rule 3) until a pursuer's centre comes within `trigger_range_m` of E's and within
++-`trigger_half_angle_rad` of E's heading (any pursuer in `state.pursuers`: with a team, the
+first that comes there starts the feint). Then, on the true state and by the game clock:
 
 1. show: for `show_s` s E turns at `show_rate_rad_s` to the shown side (left: counter-clockwise);
 2. break: for `break_s` s E turns at `break_rate_rad_s` the other way;
 3. dribble to the goal again; no new feint starts within `cooldown_s` s of the break's end.
 
-E drives at its constant speed throughout and shoots by E's rule 1 (docs/scenario.md) whenever it has a
-clear shot. The habit a learner could exploit: the first turn announces the second, so a P that
-has seen it waits on the break side. `show_side` is "left", "right" or "random" (drawn for each
-feint from the game's random state).
+E drives at its constant speed throughout and shoots by E's rule 1 (docs/scenario.md: clear of
+every pursuer) whenever it has a clear shot. The habit a learner could exploit: the first turn
+announces the second, so a P that has seen it waits on the break side. `show_side` is "left",
+"right" or "random" (drawn for each feint from the game's random state).
 """
 
 import math
@@ -65,12 +66,12 @@ class FeintEvader:
         self.last_phase = None          # "shoot", "show", "break" or "dribble"
 
     def __call__(self, state):
-        e, p = state.evader, state.pursuer
+        e = state.evader
         if state.evader_has_ball and self._shooter.clear_shot(state):
             self.last_phase = "shoot"
             return EvaderCommand(self.speed_mps, 0.0, shoot=True)
         t = state.time
-        if self._may_start(t) and self._triggered(e, p):
+        if self._may_start(t) and any(self._triggered(e, p) for p in state.pursuers):
             self.feint_start_s = t
             self.shown = self._draw_side()
         phase = self._phase(t)

@@ -6,11 +6,12 @@ flank or back whenever P stands or drives across its way, and each such contact 
 P's prediction did not earn. This evader plays the same three rules (`RuleBasedEvader`, with
 its thresholds) and looks before it drives:
 
-- It predicts its own footprint along the command the rules chose and P's along P's motion now
-  (P holding its speed and turn rate), every `sample_s` for `horizon_s`, both as unicycles on
-  the true state.
-- The command is kept if E's footprint, grown by `gap_m` on every side, overlaps P's at no
-  sample by more than it does now (apart now: not at all; touching now: parting).
+- It predicts its own footprint along the command the rules chose and each pursuer's along
+  its motion now (holding its speed and turn rate), every `sample_s` for `horizon_s`, all as
+  unicycles on the true state.
+- The command is kept if E's footprint, grown by `gap_m` on every side, overlaps no pursuer's
+  at any sample by more than it does now (apart now: not at all; touching now: parting). With a
+  team E looks out for every pursuer in `state.pursuers`; in the 1-v-1 game that is P.
 - Otherwise E takes the first fallback that is kept by the same test: at full speed, then at
   half speed, the turn rates of E's virtual actions (and the rules' own) in the order of their
   distance from the rules' turn rate.
@@ -91,14 +92,17 @@ class FoulAwareEvader:
         return speeds, omegas
 
     def _kept(self, state, speeds, omegas):
-        """Whether each candidate keeps E's grown footprint from overlapping P's more than it
-        does now, at every sample (bool array, one per candidate)."""
-        e, p = state.evader, state.pursuer
+        """Whether each candidate keeps E's grown footprint from overlapping any pursuer's more
+        than it does now, at every sample (bool array, one per candidate)."""
+        e = state.evader
         t = self._times_s[None, :]
         ex, ey, et = robot.unicycle(e.x, e.y, e.theta, speeds[:, None], omegas[:, None], t)
-        px, py, pt = robot.unicycle(p.x, p.y, p.theta, p.v, p.omega, self._times_s)
-        depth = footprint.overlap_depth(px[None, :] - ex, py[None, :] - ey, et, pt[None, :],
-                                        self._evader_footprint, self._pursuer_footprint)
-        now = footprint.overlap_depth(p.x - e.x, p.y - e.y, e.theta, p.theta,
-                                      self._evader_footprint, self._pursuer_footprint)
-        return np.all(depth <= now + 1e-9, axis=1)
+        keep = np.ones(speeds.shape, dtype=bool)
+        for p in state.pursuers:
+            px, py, pt = robot.unicycle(p.x, p.y, p.theta, p.v, p.omega, self._times_s)
+            depth = footprint.overlap_depth(px[None, :] - ex, py[None, :] - ey, et, pt[None, :],
+                                            self._evader_footprint, self._pursuer_footprint)
+            now = footprint.overlap_depth(p.x - e.x, p.y - e.y, e.theta, p.theta,
+                                          self._evader_footprint, self._pursuer_footprint)
+            keep &= np.all(depth <= now + 1e-9, axis=1)
+        return keep

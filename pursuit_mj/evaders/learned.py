@@ -13,6 +13,10 @@ The policy, each control cycle:
 
 So all-zero parameters are exactly the rule-based evader, and the search starts from it.
 
+The weights were trained in the 1-v-1 game, so with a team the network sees P0 (`state.pursuer`)
+alone: what it should see of a team is not settled yet. The rules under it (shot, avoid,
+dribble) read every pursuer, as the rule-based evader's do.
+
 The network: FEATURES (17 inputs, each scaled to about [-1, 1] by fixed constants), HIDDEN_UNITS
 (16) tanh units and 2 linear outputs: 17 x 16 + 16 + 16 x 2 + 2 = 322 parameters, evaluated in
 numpy. The inputs come from the true state, as the rule-based evader's rules do:

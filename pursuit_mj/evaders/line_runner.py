@@ -3,10 +3,11 @@
 Until E's centre passes x = `cut_x_m`, E steers (a proportional turn, gain `steer_gain` per s)
 toward the point `lookahead_m` m ahead of it along the running line, `line_offset_m` m inside
 the chosen side line; from then on (for the rest of the game) it steers toward the goal's
-centre. It ignores P throughout, drives at its constant speed and shoots by E's rule 1 (docs/scenario.md)
-whenever it has a clear shot (along the line its heading misses the mouth, so it shoots only
-after the cut). `side` is "left" (the line y = field width, on the left of an attacker heading
-for the goal at x = 10), "right" (y = 0) or "nearest" (the line nearer E's start).
+centre. It ignores every pursuer throughout, drives at its constant speed and shoots by E's
+rule 1 (docs/scenario.md: clear of every pursuer) whenever it has a clear shot (along the line
+its heading misses the mouth, so it shoots only after the cut). `side` is "left" (the line
+y = field width, on the left of an attacker heading for the goal at x = 10), "right" (y = 0) or
+"nearest" (the line nearer E's start).
 
 The habit a learner could exploit: E's path is the same every game, so a P that has seen it
 waits where E cuts in.

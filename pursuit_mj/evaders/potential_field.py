@@ -1,16 +1,18 @@
 """A potential-field evader, in the manner of the MSL teams the paper cites (EIGEN's fuzzy
 potential method, Zhong et al.'s reactive potential fields): E steers down an artificial field
-made of an attraction to the goal and repulsions from P and from the field's lines.
+made of an attraction to the goal and repulsions from every pursuer and from the field's lines.
 
 Force on E (dimensionless), summed:
 - attraction: attraction_gain times the unit vector from E to the goal's centre;
-- repulsion from P (Khatib's form): repulsion_gain * (1/d - 1/d0) / d^2 along the unit vector
-  from P to E, for d < d0 = influence_radius_m (d in metres, so repulsion_gain is in m^3);
+- repulsion from each pursuer P in `state.pursuers` (Khatib's form): repulsion_gain *
+  (1/d - 1/d0) / d^2 along the unit vector from P to E, for d < d0 = influence_radius_m (d in
+  metres, so repulsion_gain is in m^3); a team's repulsions add, P0's first;
 - repulsion from the side lines and the back line: boundary_gain * (1/s - 1/s0) / s^2 away
   from each line closer than s0 = boundary_influence_m (s in metres; boundary_gain in m^3).
   The goal line has none: E is drawn there.
 E turns toward the force: omega = clip(steer_gain * heading error, +-max), at constant speed;
-it shoots by E's rule 1 of docs/scenario.md (the rule-based evader's own test).
+it shoots by E's rule 1 of docs/scenario.md (the rule-based evader's own test: clear of
+every pursuer).
 """
 
 import inspect
@@ -62,19 +64,20 @@ class PotentialFieldEvader:
         self.last_force = None
 
     def force(self, state):
-        """The field's (fx, fy) at E's position."""
-        e, p = state.evader, state.pursuer
+        """The field's (fx, fy) at E's position (dimensionless)."""
+        e = state.evader
         gx, gy = scenario.GOAL_CENTRE_XY_M
         to_goal = math.hypot(gx - e.x, gy - e.y)
         fx, fy = 0.0, 0.0
         if to_goal > 0.0:
             fx += self.attraction_gain * (gx - e.x) / to_goal
             fy += self.attraction_gain * (gy - e.y) / to_goal
-        d = math.hypot(e.x - p.x, e.y - p.y)
-        if 0.0 < d < self.influence_radius_m:
-            push = self.repulsion_gain * (1.0 / d - 1.0 / self.influence_radius_m) / (d * d)
-            fx += push * (e.x - p.x) / d
-            fy += push * (e.y - p.y) / d
+        for p in state.pursuers:
+            d = math.hypot(e.x - p.x, e.y - p.y)
+            if 0.0 < d < self.influence_radius_m:
+                push = self.repulsion_gain * (1.0 / d - 1.0 / self.influence_radius_m) / (d * d)
+                fx += push * (e.x - p.x) / d
+                fy += push * (e.y - p.y) / d
         # Side lines (y = 0, y = width) and the back line (x = 0): (distance, away direction).
         for s, nx, ny in ((e.y, 0.0, 1.0), (scenario.FIELD_WIDTH_M - e.y, 0.0, -1.0),
                           (e.x, 1.0, 0.0)):

@@ -3,16 +3,20 @@
 Evaluated every control cycle on the true state, the first rule that matches wins:
 
 1. Shoot when E has the ball, the ball is within `shoot_range_m` of the goal's centre, the ray
-   along E's heading crosses the goal line inside the mouth, and P's footprint is farther than
-   `shoot_clearance_m` from the segment from the ball to where that ray meets the goal line.
-2. Avoid when P's centre is within `avoid_range_m` of E's centre and within +-`avoid_half_angle_rad`
-   of E's heading: turn at full rate away from P's side (P to the left: turn right; exactly ahead:
-   toward the side of the goal's centre), unless the point `lookahead_m` ahead along E's heading
-   turned by `lookahead_turn_rad` that way lies within `edge_margin_m` of a field line or outside:
-   then turn toward the side of the goal's centre instead.
+   along E's heading crosses the goal line inside the mouth, and every pursuer's footprint is
+   farther than `shoot_clearance_m` from the segment from the ball to where that ray meets the
+   goal line.
+2. Avoid when a pursuer's centre is within `avoid_range_m` of E's centre and within
+   +-`avoid_half_angle_rad` of E's heading: of those pursuers E avoids the nearest (the first
+   in `state.pursuers` of equals). It turns at full rate away from that P's side (P to the left:
+   turn right; exactly ahead: toward the side of the goal's centre), unless the point
+   `lookahead_m` ahead along E's heading turned by `lookahead_turn_rad` that way lies within
+   `edge_margin_m` of a field line or outside: then turn toward the side of the goal's centre
+   instead.
 3. Dribble to goal: omega = clip(`steer_gain` * bearing error to the goal's centre, +-max omega).
 
-E always drives at its constant speed.
+E always drives at its constant speed. The rules read `state.pursuers`: with one pursuer (the
+1-v-1 game) they are the paper's rules for P.
 """
 
 import math
@@ -24,7 +28,11 @@ from pursuit_mj.world import footprint
 
 
 class RuleBasedEvader:
-    """E's three rules of docs/scenario.md, thresholds as parameters with their settled defaults."""
+    """E's three rules of docs/scenario.md, thresholds as parameters with their settled defaults.
+
+    After each call, last_rule is the rule that gave the command ("shoot", "avoid" or
+    "dribble") and last_avoided the index in `state.pursuers` of the pursuer E turned away from
+    (None unless the rule was "avoid")."""
 
     def __init__(self, speed_mps=scenario.EVADER_SPEED_MPS,
                  max_omega_rad_s=scenario.EVADER_MAX_OMEGA_RAD_S,
@@ -51,40 +59,57 @@ class RuleBasedEvader:
         # P's footprint as a rectangle about its centre (front and back faces alike).
         self._pursuer_half_extents_m = tuple(footprint.footprint("pursuer"))
         self.last_rule = None
+        self.last_avoided = None
 
     def reset(self, random_state):
         """Nothing to draw: the rules are deterministic."""
         del random_state
         self.last_rule = None
+        self.last_avoided = None
 
     def __call__(self, state):
-        e, p = state.evader, state.pursuer
+        e = state.evader
+        self.last_avoided = None
         if state.evader_has_ball and self.clear_shot(state):
             self.last_rule = "shoot"
             return EvaderCommand(self.speed_mps, 0.0, shoot=True)
-        bearing_to_p = _bearing(e, p.x, p.y)
-        if (math.hypot(p.x - e.x, p.y - e.y) <= self.avoid_range_m
-                and abs(bearing_to_p) <= self.avoid_half_angle_rad):
-            self.last_rule = "avoid"
-            return EvaderCommand(self.speed_mps, self._avoid_turn(e, bearing_to_p))
+        avoided = self.pursuer_to_avoid(state)
+        if avoided is not None:
+            self.last_rule, self.last_avoided = "avoid", avoided
+            p = state.pursuers[avoided]
+            return EvaderCommand(self.speed_mps, self._avoid_turn(e, _bearing(e, p.x, p.y)))
         self.last_rule = "dribble"
         error = _bearing(e, *scenario.GOAL_CENTRE_XY_M)
         omega = min(max(self.steer_gain * error, -self.max_omega_rad_s), self.max_omega_rad_s)
         return EvaderCommand(self.speed_mps, omega)
 
+    def pursuer_to_avoid(self, state):
+        """Rule 2's test on the true state: the index in `state.pursuers` of the nearest pursuer
+        whose centre lies within avoid_range_m of E's and within +-avoid_half_angle_rad of E's
+        heading (the first of equals), or None where there is none."""
+        e = state.evader
+        nearest, nearest_m = None, math.inf
+        for k, p in enumerate(state.pursuers):
+            distance_m = math.hypot(p.x - e.x, p.y - e.y)
+            if (distance_m <= self.avoid_range_m and distance_m < nearest_m
+                    and abs(_bearing(e, p.x, p.y)) <= self.avoid_half_angle_rad):
+                nearest, nearest_m = k, distance_m
+        return nearest
+
     def clear_shot(self, state):
         """Rule 1's test on the true state (ball possession aside): in range, the heading's ray
-        inside the mouth, and P's footprint clear of the line to it."""
-        e, b, p = state.evader, state.ball, state.pursuer
+        inside the mouth, and every pursuer's footprint clear of the line to it."""
+        e, b = state.evader, state.ball
         gx, gy = scenario.GOAL_CENTRE_XY_M
         if math.hypot(b.x - gx, b.y - gy) > self.shoot_range_m:
             return False
         hits, y_cross = pitch.ray_hits_mouth(b.x, b.y, e.theta)
         if not hits:
             return False
-        gap = _segment_to_rectangle(b.x, b.y, scenario.GOAL_LINE_X_M, float(y_cross),
-                                    p.x, p.y, p.theta, self._pursuer_half_extents_m)
-        return gap > self.shoot_clearance_m
+        y_cross = float(y_cross)
+        return all(_segment_to_rectangle(b.x, b.y, scenario.GOAL_LINE_X_M, y_cross, p.x, p.y,
+                                         p.theta, self._pursuer_half_extents_m)
+                   > self.shoot_clearance_m for p in state.pursuers)
 
     def _avoid_turn(self, e, bearing_to_p):
         goal_side = 1.0 if _bearing(e, *scenario.GOAL_CENTRE_XY_M) >= 0.0 else -1.0

@@ -23,7 +23,8 @@ def turn_toward(robot, x, y, gain, max_omega_rad_s):
 
 
 def shooter(shoot_range_m, shoot_clearance_m):
-    """The rule-based evader whose `clear_shot(state)` decides when a zoo evader shoots."""
+    """The rule-based evader whose `clear_shot(state)` decides when a zoo evader shoots (clear
+    of every pursuer in `state.pursuers`)."""
     return RuleBasedEvader(shoot_range_m=shoot_range_m, shoot_clearance_m=shoot_clearance_m)
 
 

@@ -2,6 +2,10 @@
 the same partition P uses, `pursuers.situations`) and draws its turn rate from that situation's
 distribution over the virtual actions. What P should learn is then known exactly: the test of
 the self-adaptive policy's learning, and a tool for users.
+
+The partition sorts one P against E, so with a team the situation is P0's (`state.pursuer`)
+alone: what a team's situations are is not settled yet. Its shot (E's rule 1) is the rule-based
+evader's, clear of every pursuer.
 """
 
 import inspect

@@ -3,7 +3,9 @@ after a warm-up, on one core unless it says otherwise, measured in one run.
 
 Keys of the JSON object (`--json`): physics_rtf, env_step_ratio, closed_loop_rtf,
 closed_loop_fraction, decision_ms {"1".."4"}, legal_decision_ms {"1", "2", "hold_1",
-"hold_2"} (the legal pursuer's, and its held form's), filter_update_ms, render_fps, table1_s, study_scaling, cruising_physics_rtf, env_step_ratio_total, closed_loop_fraction_total,
+"hold_2"} (the legal pursuer's, and its held form's), team_decision_ms (the team intercept's
+joint plan, k = 1), filter_update_ms, render_fps, table1_s, study_scaling,
+cruising_physics_rtf, env_step_ratio_total, closed_loop_fraction_total,
 cycle_breakdown_us {part: us per control cycle}, filter_update_between_us {"alone",
 "after_mj_step", "after_env_step"}, and notes (why a figure is null). The two
 ratios are medians, over cycles (env_step_ratio) and over games (closed_loop_fraction); their
@@ -287,6 +289,14 @@ def legal_decision_ms(quick=False):
     return figures
 
 
+def team_decision_ms(quick=False):
+    """The team intercept's decision time (ms, one core): one k = 1 joint plan of two legal
+    pursuers, 33 x 33 joint actions x 11 E actions, with the brake rule per pursuer
+    (`pursuers.team_timing`), measured as legal_decision_ms."""
+    from pursuit_mj.pursuers import team_timing
+    return team_timing.decision_ms(repeats=20 if quick else 500)
+
+
 def table1_s(quick=False):
     """Wall time of the whole Table 1 (10 angles x 50 games x 2 pursuers) with 2 workers, s."""
     import tempfile
@@ -358,6 +368,7 @@ MEASUREMENTS = {
     "env_step": env_step_timings,
     "decision_ms": decision_ms,
     "legal_decision_ms": legal_decision_ms,
+    "team_decision_ms": team_decision_ms,
     "filter_update_ms": filter_update_ms,
     "filter_update_between_us": filter_update_between_us,
     "render_fps": render_fps,
@@ -388,6 +399,7 @@ TARGETS = (("closed_loop_fraction", 0.5, ">="), ("env_step_ratio", 1.2, "<="),
            ("decision_ms.1", 0.1, "<="), ("decision_ms.2", 1.0, "<="),
            ("decision_ms.3", 10.0, "<="), ("decision_ms.4", 100.0, "<="),
            ("legal_decision_ms.1", 0.5, "<="), ("legal_decision_ms.2", 5.0, "<="),
+           ("team_decision_ms", 10.0, "<="),
            ("filter_update_ms", 0.3, "<="), ("table1_s", 60.0, "<="),
            ("study_scaling", 1.8, ">="), ("render_fps", 60.0, ">="))
 

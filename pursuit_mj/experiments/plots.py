@@ -88,13 +88,10 @@ def _draw_robot(ax, name, pose, colour, edge, fill_alpha, label, zorder):
 def _end_zone(trajectory, zone):
     """The capture zone at the last row, as the judge places it: ahead of a dribbling E's front
     face, or from a shot ball's centre along its velocity; its (4, 2) corners (m)."""
-    x, y, theta = np.asarray(trajectory["evader_pose"])[-1]
     has_ball = trajectory.get("evader_has_ball")
-    ball = np.asarray(trajectory["ball"])[-1]
-    if has_ball is not None and not bool(np.ravel(has_ball)[-1]) and np.hypot(*ball[2:4]) > 0:
-        return zone.corners(float(ball[0]), float(ball[1]),
-                            float(np.arctan2(ball[3], ball[2])), 0.0)
-    return zone.corners(float(x), float(y), float(theta), zone.evader_front_m)
+    dribbling = has_ball is None or bool(np.ravel(has_ball)[-1])
+    return zone.corners(*zone.placement(dribbling, np.asarray(trajectory["evader_pose"])[-1],
+                                        np.asarray(trajectory["ball"])[-1]))
 
 
 def draw_game(ax, trajectory, every=3, label_suffix="", style=0, zone=None, start=True):

@@ -40,6 +40,18 @@ class CaptureZone:
             value = finite_number.check("CaptureZone", name, getattr(self, name), ">= 0", "m")
             object.__setattr__(self, name, value)
 
+    def placement(self, has_ball, evader_pose, ball):
+        """Where the zone is now, as (x m, y m, heading rad, start_offset_m): ahead of E's front
+        face along E's heading while E dribbles (`evader_pose` (x, y, theta)), from the ball's
+        centre along its velocity after a shot (`ball` (x, y, vx, vy); a ball at rest points
+        along +x). The judge, the reward, the steering laws and the plots all place it here; the
+        result goes to `centre`, `contains` and `corners`."""
+        if has_ball:
+            x, y, theta = evader_pose[:3]
+            return float(x), float(y), float(theta), self.evader_front_m
+        bx, by, vx, vy = (float(value) for value in ball[:4])
+        return bx, by, (math.atan2(vy, vx) if (vx or vy) else 0.0), 0.0
+
     def centre(self, x, y, heading, start_offset_m):
         """The zone's centre (the intercepting point) for a zone that starts start_offset_m
         ahead of (x, y) along heading: (x, y) in m, floats for a float heading."""

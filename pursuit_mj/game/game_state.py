@@ -28,13 +28,42 @@ class BallState(typing.NamedTuple):
 
 
 class GameState(typing.NamedTuple):
-    """The true state at game time `time` (s). Read-only: a NamedTuple of NamedTuples."""
+    """The true state at game time `time` (s). Read-only: a NamedTuple of NamedTuples.
+
+    `pursuer` is P (in a team game P0, the first pursuer); `other_pursuers` holds the team's
+    others in order (P1, ...), empty in the 1-v-1 game, so that the five-field construction
+    GameState(time, pursuer, evader, ball, evader_has_ball) stays the 1-v-1 state. Read every
+    pursuer through `pursuers`; `GameState.of_team` builds a state from the whole team."""
 
     time: float
     pursuer: RobotState
     evader: RobotState
     ball: BallState
     evader_has_ball: bool
+    other_pursuers: tuple[RobotState, ...] = ()
+
+    @property
+    def pursuers(self):
+        """Every pursuer's RobotState, P0 first: (pursuer,) in the 1-v-1 game."""
+        return (self.pursuer,) + self.other_pursuers
+
+    @classmethod
+    def of_team(cls, time, pursuers, evader, ball, evader_has_ball):
+        """The GameState of a game with `pursuers` (a sequence of RobotState, P0 first, at least
+        one); the other arguments as the fields. Raises ValueError or TypeError otherwise."""
+        try:
+            team = tuple(pursuers)
+        except TypeError:
+            raise TypeError(f"GameState.of_team: pursuers must be a sequence of RobotState, got "
+                            f"{type(pursuers).__name__}: {pursuers!r}") from None
+        if not team:
+            raise ValueError("GameState.of_team: pursuers must hold at least one RobotState, "
+                             "got none")
+        for k, pursuer in enumerate(team):
+            if not isinstance(pursuer, RobotState):
+                raise TypeError(f"GameState.of_team: pursuers[{k}] must be a RobotState, got "
+                                f"{type(pursuer).__name__}: {pursuer!r}")
+        return cls(time, team[0], evader, ball, evader_has_ball, team[1:])
 
 
 class EvaderCommand(typing.NamedTuple):

@@ -17,6 +17,7 @@ other arguments and plays no episode.
 
 import collections
 import copy
+import inspect
 import math
 
 import numpy as np
@@ -30,7 +31,7 @@ from pursuit_mj.game import (capture_zone, features, observation_bounds, pitch, 
                              scenario)
 from pursuit_mj.game.game_state import (BallState, EvaderCommand, GameState, RobotState,
                                         check_command)
-from pursuit_mj.world import robot
+from pursuit_mj.world import robot, scene
 from pursuit_mj.world.physics import Physics
 
 _DEFAULT_TIME_LIMIT_S = scenario.TIME_LIMIT_S
@@ -50,6 +51,25 @@ OBSERVATION_SIZES = collections.OrderedDict([
     ("evader_pose_delay", 1), ("ball_position", 2), ("ball_position_fresh", 1),
     ("ball_position_delay", 1), ("evader_has_ball", 1), ("time", 1)])
 
+# The random team task draws each pursuer like the first, this far at least from the others (m).
+_RANDOM_TEAMMATE_SEPARATION_M = 1.0
+
+
+def observation_sizes(pursuers=1):
+    """The observation's key -> length for a game with `pursuers` pursuers: OBSERVATION_SIZES
+    for the 1-v-1; in a team game each pursuer's own pose and velocity (`pursuer_{i}_pose`,
+    `pursuer_{i}_velocity`) take the place of P's, and the view of E and the ball, shared by
+    the team, follows."""
+    names = scene.pursuer_names(pursuers)
+    if len(names) == 1:
+        return OBSERVATION_SIZES
+    own = [(f"{name}_{key}", size) for name in names for key, size in (("pose", 3),
+                                                                       ("velocity", 2))]
+    shared = [(key, size) for key, size in OBSERVATION_SIZES.items()
+              if not key.startswith("pursuer_")]
+    return collections.OrderedDict(own + shared)
+
+
 SUITE = containers.TaggedTasks()
 
 
@@ -58,7 +78,8 @@ def _environment(task, environment_kwargs):
     environment_kwargs = dict(environment_kwargs or {})
     environment_kwargs.setdefault("control_timestep", _CONTROL_TIMESTEP_S)
     task.control_timestep_s = float(environment_kwargs["control_timestep"])
-    physics = Physics.load(ball_deceleration_mps2=task.ball_deceleration_mps2)
+    physics = Physics.load(ball_deceleration_mps2=task.ball_deceleration_mps2,
+                           pursuers=task.pursuers)
     return control.Environment(physics, task, time_limit=task.time_limit_s, **environment_kwargs)
 
 
@@ -89,14 +110,19 @@ class Intercept(base.Task):
     P's action is its two wheel angular velocities (left, right) in rad/s, bounded by the
     actuators' ctrlrange; with normalised_actions=True it is the same two as fractions in
     [-1, 1] of that range (-1 its low, 1 its high), as the Gymnasium ids and Stable-Baselines3
-    expect of a Box, for a wrapper such as Shimmy's `DmControlCompatibilityV0`. The game limits P as the paper does: the command is mapped to (v, omega),
-    clipped to `pursuer_speed_mps` and `pursuer_max_omega_rad_s`, and mapped back to the wheels.
-    E's command is clipped the same way to E's limits.
+    expect of a Box, for a wrapper such as Shimmy's `DmControlCompatibilityV0`. The game limits
+    P as the paper does: the command is mapped to (v, omega), clipped to `pursuer_speed_mps` and
+    `pursuer_max_omega_rad_s`, and mapped back to the wheels. E's command is clipped the same way
+    to E's limits.
 
-    contact: the contact rule, "foul" (the default), "play_on" or "pass_through", with the foul
-    rules' foul_contact_s, contact_gap_s, pushed_out_s and fault_margin_mps (`referee`).
-    capture_zone_depth_m and capture_zone_width_m size the capture zone that the judge, the
-    reward and (through run_game) P's planner use (`referee.capture_zone`).
+    rules: the rules as one object, a `referee.Referee` (its contact rule, foul parameters and
+    capture zone); the task judges its games by a referee of its own with those settings and
+    the task's time limit. Without it, the same settings come from the shorthand keyword
+    arguments: contact, the contact rule, "foul" (the default), "play_on" or "pass_through",
+    with the foul rules' foul_contact_s, contact_gap_s, pushed_out_s and fault_margin_mps, and
+    capture_zone_depth_m and capture_zone_width_m, the size of the capture zone that the judge,
+    the reward and (through run_game) P's planner use (`referee.capture_zone`). Giving rules
+    and any of those shorthands away from its default is a ValueError.
     evader: the object that plays E (`reset(random_state)`, `__call__(state) -> EvaderCommand`);
     None leaves E's seat empty, for a check of the other arguments: such a task plays no episode.
 
@@ -120,7 +146,7 @@ class Intercept(base.Task):
                  contact_gap_s=referee.FOUL_DEFAULTS["contact_gap_s"],
                  pushed_out_s=referee.FOUL_DEFAULTS["pushed_out_s"],
                  fault_margin_mps=referee.FOUL_DEFAULTS["fault_margin_mps"],
-                 normalised_actions=False):
+                 normalised_actions=False, rules=None, pursuers=1):
         if not isinstance(normalised_actions, bool):
             raise ValueError(f"normalised_actions must be True or False, got "
                              f"{normalised_actions!r}")
@@ -128,7 +154,14 @@ class Intercept(base.Task):
         if start not in scenario.TASKS:
             raise ValueError(f"start must be one of {', '.join(scenario.TASKS)}, got {start!r}")
         finite_number.check("Intercept", "start_angle", start_angle)
-        self.pursuer_start = _check_pose("pursuer_start", pursuer_start, 3)
+        self.pursuers = scene.check_pursuers(pursuers, "Intercept")
+        self.pursuer_names = scene.pursuer_names(self.pursuers)
+        if self.pursuers == 1:
+            self.pursuer_start = _check_pose("pursuer_start", pursuer_start, 3)
+            self.pursuer_starts = (self.pursuer_start,)
+        else:
+            self.pursuer_starts = _team_starts(pursuer_start, self.pursuers)
+            self.pursuer_start = self.pursuer_starts[0]
         self.evader_start = _check_pose("evader_start", evader_start, 2)
         for name, value in dict(pursuer_speed_mps=pursuer_speed_mps,
                                 pursuer_max_omega_rad_s=pursuer_max_omega_rad_s,
@@ -149,13 +182,27 @@ class Intercept(base.Task):
         self.evader_speed_mps = float(evader_speed_mps)
         self.evader_max_omega_rad_s = float(evader_max_omega_rad_s)
         self.time_limit_s = float(time_limit_s)
+        shorthands = dict(contact=contact, foul_contact_s=foul_contact_s,
+                          contact_gap_s=contact_gap_s, pushed_out_s=pushed_out_s,
+                          fault_margin_mps=fault_margin_mps,
+                          capture_zone_depth_m=capture_zone_depth_m,
+                          capture_zone_width_m=capture_zone_width_m)
+        if rules is None:
+            rules = referee.Referee(
+                contact, foul_contact_s=foul_contact_s, contact_gap_s=contact_gap_s,
+                pushed_out_s=pushed_out_s, fault_margin_mps=fault_margin_mps,
+                capture_zone=capture_zone.CaptureZone(float(capture_zone_depth_m),
+                                                      float(capture_zone_width_m)))
+        elif not isinstance(rules, referee.Referee):
+            raise TypeError(f"rules must be a referee.Referee or None, got {rules!r}")
+        else:
+            given = [name for name, value in shorthands.items()
+                     if value != _SHORTHAND_DEFAULTS[name]]
+            if given:
+                raise ValueError(f"give the rules as rules= or as {', '.join(given)}, not both "
+                                 f"(rules is {rules!r})")
         # The rules of every game of this task: the judge, the reward and P's planner read it.
-        self.referee = referee.Referee(
-            contact, foul_contact_s=foul_contact_s, contact_gap_s=contact_gap_s,
-            pushed_out_s=pushed_out_s, fault_margin_mps=fault_margin_mps,
-            capture_zone=capture_zone.CaptureZone(float(capture_zone_depth_m),
-                                                  float(capture_zone_width_m)),
-            time_limit_s=self.time_limit_s)
+        self.referee = rules.with_time_limit(self.time_limit_s)
         self.ball_deceleration_mps2 = float(ball_deceleration_mps2)
         self.shot_speed_mps = float(shot_speed_mps)
         self.evader = evader
@@ -188,11 +235,12 @@ class Intercept(base.Task):
         _check_seated(self.evader, "Intercept")
         evader_seed, evader_noise_seed, ball_noise_seed = self.random.randint(2**31 - 1, size=3)
         if self.start == "random":
-            pursuer_pose, evader_pose = self._random_start()
+            pursuer_poses, evader_pose = self._random_start()
         else:
-            pursuer_pose = self.pursuer_start
+            pursuer_poses = self.pursuer_starts
             evader_pose = (*self.evader_start, self.start_angle)
-        physics.set_pose("pursuer", *pursuer_pose)
+        for name, pose in zip(self.pursuer_names, pursuer_poses):
+            physics.set_pose(name, *pose)
         physics.set_pose("evader", *evader_pose)
         physics.start_dribble()
         if self.start == "shot":
@@ -208,7 +256,8 @@ class Intercept(base.Task):
         x, y, _, _ = physics.ball_state()
         self._ball_seen = Channel(np.array([x, y, 0.0]))
         self.referee.start(physics, (x, y))
-        self._pursuer_geometry = physics.geometry("pursuer")
+        self._pursuer_geometries = tuple(physics.geometry(name) for name in self.pursuer_names)
+        self._pursuer_geometry = self._pursuer_geometries[0]
         self._evader_geometry = physics.geometry("evader")
         self.outcome = None
         self.evader_command = None
@@ -246,24 +295,31 @@ class Intercept(base.Task):
         evader = (rng.uniform(1.0, _RANDOM_EVADER_MAX_X_M),
                   rng.uniform(margin, scenario.FIELD_WIDTH_M - margin),
                   rng.uniform(-0.5 * math.pi, 0.5 * math.pi))
-        while True:
+        team = []
+        while len(team) < self.pursuers:
             pursuer = (rng.uniform(margin, scenario.FIELD_LENGTH_M - margin),
                        rng.uniform(margin, scenario.FIELD_WIDTH_M - margin),
                        rng.uniform(-math.pi, math.pi))
-            if math.dist(pursuer[:2], evader[:2]) >= _RANDOM_MIN_SEPARATION_M:
-                return pursuer, evader
+            # Each drawn like the first, and (a team) apart from the teammates drawn before it.
+            if (math.dist(pursuer[:2], evader[:2]) >= _RANDOM_MIN_SEPARATION_M
+                    and all(math.dist(pursuer[:2], other[:2]) >= _RANDOM_TEAMMATE_SEPARATION_M
+                            for other in team)):
+                team.append(pursuer)
+        return tuple(team), evader
 
     # Control cycle --------------------------------------------------------------------------
 
     def before_step(self, action, physics):
-        left, right = robot.wheel_pair(action, "action")
-        if self.normalised_actions:
-            low, high = self._wheel_range(physics)
-            left, right = low + (np.clip((left, right), -1.0, 1.0) + 1.0) * 0.5 * (high - low)
-        geometry = self._pursuer_geometry
-        v, omega = geometry.body_velocity(left, right)
-        physics.set_wheel_speeds("pursuer", geometry.wheel_speeds(
-            _clip(v, self.pursuer_speed_mps), _clip(omega, self.pursuer_max_omega_rad_s)))
+        if self.pursuers == 1:
+            self._drive(physics, "pursuer", self._pursuer_geometry, action, "action")
+        else:
+            rows = np.asarray(action, dtype=float)
+            if rows.shape != (self.pursuers, 2):
+                raise ValueError(f"action must be ({self.pursuers}, 2): each pursuer's wheel "
+                                 f"speeds (left, right), got shape {rows.shape}")
+            for k, (name, geometry) in enumerate(zip(self.pursuer_names,
+                                                     self._pursuer_geometries)):
+                self._drive(physics, name, geometry, rows[k], f"action[{k}]")
 
         command = check_command(self.evader(self._state))
         command = EvaderCommand(_clip(command.v, self.evader_speed_mps),
@@ -273,6 +329,16 @@ class Intercept(base.Task):
         physics.set_wheel_speeds("evader", self._evader_geometry.wheel_speeds(
             command.v, command.omega))
         self.evader_command = command
+
+    def _drive(self, physics, name, geometry, wheels, what):
+        """Sets pursuer `name`'s wheels from its command, limited as the paper limits P."""
+        left, right = robot.wheel_pair(wheels, what)
+        if self.normalised_actions:
+            low, high = self._wheel_range(physics, name)
+            left, right = low + (np.clip((left, right), -1.0, 1.0) + 1.0) * 0.5 * (high - low)
+        v, omega = geometry.body_velocity(left, right)
+        physics.set_wheel_speeds(name, geometry.wheel_speeds(
+            _clip(v, self.pursuer_speed_mps), _clip(omega, self.pursuer_max_omega_rad_s)))
 
     def after_step(self, physics):
         self._refresh(physics)
@@ -295,11 +361,16 @@ class Intercept(base.Task):
     def game_state(self, physics):
         """The true `GameState` (for evaders and evaluation, not for P)."""
         ball = BallState(*physics.ball_state())
-        return GameState(
-            time=physics.time(),
-            pursuer=RobotState(*physics.robot_state("pursuer")),
-            evader=RobotState(*physics.robot_state("evader")),
-            ball=ball, evader_has_ball=physics.dribbling)
+        if self.pursuers == 1:
+            return GameState(
+                time=physics.time(),
+                pursuer=RobotState(*physics.robot_state("pursuer")),
+                evader=RobotState(*physics.robot_state("evader")),
+                ball=ball, evader_has_ball=physics.dribbling)
+        return GameState.of_team(
+            physics.time(), [RobotState(*physics.robot_state(name))
+                             for name in self.pursuer_names],
+            RobotState(*physics.robot_state("evader")), ball, physics.dribbling)
 
     def get_observation(self, physics):
         """P's observation, documented key by key in the README; new arrays every call."""
@@ -308,8 +379,13 @@ class Intercept(base.Task):
         evader_fresh = self._evader_seen.receive(self._evader_noise(e[:3]))
         ball_fresh = self._ball_seen.receive(self._ball_noise((ball.x, ball.y, 0.0)))
         obs = collections.OrderedDict()
-        obs["pursuer_pose"] = np.array(p[:3])
-        obs["pursuer_velocity"] = np.array(p[3:])
+        if self.pursuers == 1:
+            obs["pursuer_pose"] = np.array(p[:3])
+            obs["pursuer_velocity"] = np.array(p[3:])
+        else:
+            for name, own in zip(self.pursuer_names, state.pursuers):
+                obs[f"{name}_pose"] = np.array(own[:3])
+                obs[f"{name}_velocity"] = np.array(own[3:])
         obs["evader_pose"] = self._evader_seen.z.copy()
         obs["evader_pose_fresh"] = np.array([float(evader_fresh)])
         obs["evader_pose_delay"] = np.array([float(self._evader_seen.delay_cycles)])
@@ -327,22 +403,19 @@ class Intercept(base.Task):
         if self._observation_bounds is None:
             bounds = observation_bounds.by_kind(self, physics, self.control_timestep_s)
             self._observation_bounds = {key: observation_bounds.of_entry(bounds, key, size)
-                                        for key, size in OBSERVATION_SIZES.items()}
+                                        for key, size in observation_sizes(self.pursuers).items()}
         return self._observation_bounds
 
     def get_reward(self, physics):
         """The paper's single payoff J (Eq. 11) of the true current state, in [0, 1]."""
         del physics
         state = self._state
-        px, py = state.pursuer.x, state.pursuer.y
-        bx, by, vx, vy = state.ball
         zone = self.referee.capture_zone
-        if state.evader_has_ball:
-            e = state.evader
-            d1 = features.d1_intercept(px, py, e.x, e.y, e.theta, zone.evader_front_m, zone)
-        else:
-            d1 = features.d1_intercept(px, py, bx, by, math.atan2(vy, vx), 0.0, zone)
-        d2 = features.d2_shooting_line(px, py, bx, by)
+        placed = zone.placement(state.evader_has_ball, state.evader, state.ball)
+        # A team's J takes each distance by the nearer pursuer (docs/scenario.md).
+        d1 = min(features.d1_intercept(p.x, p.y, *placed, zone) for p in state.pursuers)
+        d2 = min(features.d2_shooting_line(p.x, p.y, state.ball.x, state.ball.y)
+                 for p in state.pursuers)
         return float(features.single_payoff(d1, d2))
 
     def observation_spec(self, physics):
@@ -350,25 +423,36 @@ class Intercept(base.Task):
         (`observation_bounds`), without stepping the game."""
         return collections.OrderedDict(
             (key, specs.BoundedArray((size,), np.float64, low, high, name=key))
-            for (key, size), (low, high) in zip(OBSERVATION_SIZES.items(),
+            for (key, size), (low, high) in zip(observation_sizes(self.pursuers).items(),
                                                 self._bounds(physics).values()))
 
     def action_spec(self, physics):
         """P's wheel angular velocities (left, right) in rad/s, bounded by its actuators, or
         with normalised_actions those as fractions in [-1, 1] of the actuators' range."""
+        shape = (2,) if self.pursuers == 1 else (self.pursuers, 2)
         if self.normalised_actions:
-            return specs.BoundedArray((2,), float, -np.ones(2), np.ones(2),
+            return specs.BoundedArray(shape, float, -np.ones(shape), np.ones(shape),
                                       name="pursuer_wheel_speeds_normalised")
-        low, high = self._wheel_range(physics)
-        return specs.BoundedArray((2,), float, low, high, name="pursuer_wheel_speeds_rad_s")
+        ranges = [self._wheel_range(physics, name) for name in self.pursuer_names]
+        low, high = (np.reshape([r[i] for r in ranges], shape) for i in (0, 1))
+        return specs.BoundedArray(shape, float, low, high, name="pursuer_wheel_speeds_rad_s")
 
     @staticmethod
-    def _wheel_range(physics):
-        """(low, high) arrays of P's (left, right) wheel commands, rad/s: the ctrlrange."""
+    def _wheel_range(physics, name="pursuer"):
+        """(low, high) arrays of pursuer `name`'s (left, right) wheel commands, rad/s: the
+        actuators' ctrlrange."""
         model = physics.model
-        ids = [model.actuator(f"pursuer_{side}_wheel").id for side in ("left", "right")]
+        ids = [model.actuator(f"{name}_{side}_wheel").id for side in ("left", "right")]
         low, high = model.actuator_ctrlrange[ids].T
         return low.copy(), high.copy()
+
+
+# The rules' shorthand keyword arguments of Intercept and their defaults (checked against rules=).
+_SHORTHAND_DEFAULTS = {
+    name: parameter.default
+    for name, parameter in inspect.signature(Intercept.__init__).parameters.items()
+    if name in ("contact", "foul_contact_s", "contact_gap_s", "pushed_out_s", "fault_margin_mps",
+                "capture_zone_depth_m", "capture_zone_width_m")}
 
 
 class Channel:
@@ -400,6 +484,22 @@ def _check_seated(evader, owner):
                         f"__call__(state) -> EvaderCommand, got {evader!r} (pursuit_mj.suite.load"
                         f" takes a name from pursuit_mj.evaders.NAMES, or None for the rule-based"
                         f" evader)")
+
+
+def _team_starts(poses, pursuers):
+    """The team's start poses: the scenario's (P's start for pursuer_0, the scene's team starts
+    for the others) where `poses` is the 1-v-1 default, else `poses` checked, one per pursuer."""
+    if tuple(poses) == tuple(scenario.PURSUER_START_POSE):
+        return (tuple(map(float, scenario.PURSUER_START_POSE)),
+                *scene.TEAM_START_POSES[:pursuers - 1])
+    try:
+        poses = [tuple(pose) for pose in poses]
+    except TypeError:
+        poses = []
+    if len(poses) != pursuers:
+        raise ValueError(f"pursuer_start must hold {pursuers} poses (x, y, theta), one per "
+                         f"pursuer, got {poses!r}")
+    return tuple(_check_pose(f"pursuer_start[{k}]", pose, 3) for k, pose in enumerate(poses))
 
 
 def _check_pose(name, pose, size):

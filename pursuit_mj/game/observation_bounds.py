@@ -5,7 +5,7 @@ a Gymnasium wrapper such as Shimmy's gets finite Boxes) and of the learners' spa
 What the game allows: a robot stays within the field grown by the farthest either robot drives
 in the time limit (the faster speed limit x the time limit, + 1 m); the ball within the field
 grown by one control cycle at its top speed (+ 0.5 m), as the game ends when it leaves; speeds
-and turn rates within both robots' wheel-driven top speeds added (a push adds the other's to a
+and turn rates within every robot's wheel-driven top speed added (a push adds the others' to a
 robot's own); delays within the noise model's latency (at least 1); time within the time limit.
 """
 
@@ -20,7 +20,6 @@ ROBOT_MARGIN_M = 1.0
 BALL_MARGIN_M = 0.5
 # The kinds of entry, matched against the end of an observation key in this order.
 KINDS = ("fresh", "delay", "ball_position", "pose", "velocity", "evader_has_ball", "time")
-_ROBOTS = ("pursuer", "evader")
 
 
 def by_kind(task, physics, cycle_s):
@@ -30,7 +29,8 @@ def by_kind(task, physics, cycle_s):
         + ROBOT_MARGIN_M
     ball_reach = max(task.shot_speed_mps, task.pursuer_speed_mps, task.evader_speed_mps) \
         * cycle_s + BALL_MARGIN_M
-    geometry = [physics.geometry(name) for name in _ROBOTS]
+    # Every robot's top speed added: the most a push (or a team's pushes) can add to a robot's.
+    geometry = [physics.geometry(name) for name in physics.robot_names]
     top_speed = sum(g.max_wheel_speed_rad_s * g.wheel_radius_m for g in geometry)
     top_rate = sum(2.0 * g.max_wheel_speed_rad_s * g.wheel_radius_m / g.track_m
                    for g in geometry)

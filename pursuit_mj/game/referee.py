@@ -8,6 +8,14 @@ from it (`capture_zone`), and run_game hands it to the pursuer at each game's st
 Outcomes: capture, ball_out, ball_stopped, goal, timeout, and under the `"foul"` contact rule
 pursuer_foul (P at fault: E's free kick, E wins) and evader_foul (E at fault: P wins).
 
+A team game (two or more pursuers, `Physics.load(pursuers=n)`) is judged by the same rules, per
+pursuer: any pursuer captures (it touches the ball or its centre is in the zone), and each
+pursuer-E pair is judged by the contact rules on its own: a foul by any pursuer is
+pursuer_foul, E's on any is evader_foul, and the `Call` names the pursuer. Teammates touching
+each other is physics only: no foul, no capture. Where two pairs' calls fall in one cycle, the
+earlier holding call stands, and for a ball out the pair whose contact ended last (ties: the
+first pursuer in the team's order). The 1-v-1 is the one-pair case.
+
 Contact rules (`contact`):
 - `"foul"` (default): a contact is any geom of P touching any geom of E, judged at every physics
   step (MuJoCo's P-E contact sensor and the robots' centre sensors, whose histories the physics
@@ -35,6 +43,7 @@ import typing
 from pursuit_mj import finite_number
 from pursuit_mj.game import capture_zone as capture_zone_mod
 from pursuit_mj.game import pitch, scenario
+from pursuit_mj.world import scene
 
 CONTACT_RULES = ("foul", "play_on", "pass_through")
 OUTCOMES = ("capture", "ball_out", "ball_stopped", "goal", "timeout", "pursuer_foul",
@@ -50,6 +59,8 @@ FOUL_DEFAULTS = {"foul_contact_s": 0.3, "contact_gap_s": 0.2, "pushed_out_s": 0.
                  "fault_margin_mps": 0.1}
 # Round-off allowance on times summed from physics steps (s).
 _TIME_TOLERANCE_S = 1e-9
+# The 1-v-1's one pursuer: a physics without a team's read-outs is read as the 1-v-1's.
+_PURSUER = scene.ROBOT_NAMES[0]
 
 
 class Contact(typing.NamedTuple):
@@ -84,12 +95,14 @@ class Contact(typing.NamedTuple):
 class Call(typing.NamedTuple):
     """A foul as the referee called it: the outcome ('pursuer_foul' or 'evader_foul'), the
     game time of the call (s), why ('holding': the contact lasted foul_contact_s; 'pushed_out':
-    the ball left the field during or just after it) and the contact it judged."""
+    the ball left the field during or just after it), the contact it judged and the pursuer in
+    that contact with E ('pursuer' in the 1-v-1, 'pursuer_k' in a team game)."""
 
     outcome: str
     time_s: float
     reason: str
     contact: Contact
+    pursuer: str = _PURSUER
 
 
 class Referee:
@@ -116,7 +129,11 @@ class Referee:
         self.capture_zone = capture_zone_mod.default() if capture_zone is None else capture_zone
         self.time_limit_s = float(time_limit_s)
         self.call = None
+        self.captured_by = None
         self.contacts = []
+        self.pair_contacts = {(_PURSUER, scene.EVADER): self.contacts}
+        self._pursuers, self._others = (_PURSUER,), ()
+        self._watches = ()
         self._previous_ball_xy = None
 
     def __repr__(self):
@@ -124,6 +141,14 @@ class Referee:
                 f"pushed_out_s={self.pushed_out_s}, fault_margin_mps={self.fault_margin_mps}"
                 if self.contact == "foul" else "")
         return f"Referee(contact={self.contact!r}{foul}, capture_zone={self.capture_zone!r})"
+
+    def with_time_limit(self, time_limit_s):
+        """A new referee with these rules and capture zone, for games of `time_limit_s` s, that
+        has judged nothing yet (a task makes its own from the rules it is given)."""
+        return Referee(self.contact, foul_contact_s=self.foul_contact_s,
+                       contact_gap_s=self.contact_gap_s, pushed_out_s=self.pushed_out_s,
+                       fault_margin_mps=self.fault_margin_mps, capture_zone=self.capture_zone,
+                       time_limit_s=time_limit_s)
 
     @property
     def judges_contact(self):
@@ -134,7 +159,9 @@ class Referee:
 
     def start(self, physics, ball_xy):
         """A game's start: the bodies set to collide or not, contact watched or not, the zone
-        in front of this model's E, nothing called; ball_xy the ball's centre now (m)."""
+        in front of this model's E, nothing called; ball_xy the ball's centre now (m). The game's
+        pursuers are the physics' `pursuer_names`, their steps with contact its `pair_contacts`
+        (a physics without them is read as the 1-v-1's, its `robot_contacts` P's with E)."""
         front = physics.geometry("evader").front_face_m
         if front != self.capture_zone.evader_front_m:
             self.capture_zone = capture_zone_mod.CaptureZone(
@@ -142,17 +169,37 @@ class Referee:
         if self.contact == "pass_through":
             physics.set_robots_collide(False)
         physics.watch_robot_contact = self.judges_contact
-        physics.robot_contacts.clear()
+        self._pursuers = tuple(getattr(physics, "pursuer_names", (_PURSUER,)))
+        self._others = self._pursuers[1:]
+        recorded = getattr(physics, "pair_contacts", None)
+        if recorded is None:
+            recorded = {(self._pursuers[0], scene.EVADER): physics.robot_contacts}
+        for steps in recorded.values():
+            steps.clear()
+        # Every contact of the game so far of each pursuer with E, the last possibly going on;
+        # `contacts` is the first pursuer's (the 1-v-1's P's).
+        self.pair_contacts = {(name, scene.EVADER): [] for name in self._pursuers}
+        self.contacts = self.pair_contacts[self._pursuers[0], scene.EVADER]
+        # (pursuer, its steps with E as the physics records them, its contacts), P0 first, then
+        # (None, each two teammates' steps, None): their touching is physics, not a foul.
+        self._watches = tuple((name, recorded[name, scene.EVADER], contacts)
+                              for (name, _), contacts in self.pair_contacts.items()) + tuple(
+            (None, steps, None) for (_, second), steps in recorded.items()
+            if second != scene.EVADER)
         self.call = None
-        self.contacts = []       # every contact of the game so far, the last possibly going on
+        self.captured_by = None
         self._previous_ball_xy = tuple(ball_xy)
 
     def judge(self, state, physics):
         """The outcome after this control cycle, or None while the game goes on. `state` is
-        the true GameState at the cycle's end."""
-        if self.judges_contact and physics.robot_contacts:
-            self._follow_contact(physics.robot_contacts)
-            physics.robot_contacts.clear()
+        the true GameState at the cycle's end (its `pursuers` those of the physics given to
+        `start`, in its order; ValueError where their number differs)."""
+        if self.judges_contact:
+            for pursuer, steps, contacts in self._watches:   # one pair in the 1-v-1
+                if steps:
+                    if contacts is not None:
+                        self._follow_contact(pursuer, steps, contacts)
+                    steps.clear()
         if self.call is not None:
             return self.call.outcome
         bx, by, vx, vy = state.ball
@@ -186,11 +233,11 @@ class Referee:
 
     # Rules ----------------------------------------------------------------------------------
 
-    def _follow_contact(self, steps):
-        """Adds this cycle's contact steps (time s, P's and E's closing speed m/s) to the game's
-        contacts, and calls holding at the first step at which a contact has lasted
-        foul_contact_s with someone at fault."""
-        contacts = self.contacts
+    def _follow_contact(self, pursuer, steps, contacts):
+        """Adds this cycle's contact steps of `pursuer` with E (time s, its and E's closing speed
+        m/s) to that pair's `contacts`, and calls holding at the first step at which a contact
+        has lasted foul_contact_s with someone at fault, unless another pair's call this cycle
+        came earlier."""
         if contacts:
             start, end, count, p_sum, e_sum = contacts[-1]
         else:
@@ -214,36 +261,52 @@ class Referee:
                 side = self.at_fault(contact)
                 if side is not None:
                     _keep(contacts, extends_last, contact)
-                    self.call = Call(side, time_s, "holding", contact)
+                    if self.call is None or time_s < self.call.time_s:
+                        self.call = Call(side, time_s, "holding", contact, pursuer)
                     return
         _keep(contacts, extends_last, Contact(start, end, count, p_sum, e_sum))
 
     def _ball_out(self, time_s, fraction):
-        """ball_out, or a foul where the ball left during the last contact or within
-        pushed_out_s after it, with someone at fault. fraction: how far through the cycle
-        the ball's centre left (0 to 1)."""
-        if self.judges_contact and self.contacts:
+        """ball_out, or a foul where the ball left during a pursuer's last contact with E or
+        within pushed_out_s after it, with someone at fault (of such pairs, the one whose
+        contact ended last). fraction: how far through the cycle the ball's centre left (0 to
+        1)."""
+        if self.judges_contact:
             left_s = time_s - (1.0 - fraction) * scenario.CONTROL_PERIOD_S
-            last = self.contacts[-1]
-            if left_s <= last.end_s + self.pushed_out_s + _TIME_TOLERANCE_S:
-                side = self.at_fault(last)
-                if side is not None:
-                    self.call = Call(side, left_s, "pushed_out", last)
-                    return side
+            call = None
+            for pursuer, _, contacts in self._watches:
+                if not contacts:      # no contact yet, or teammates'
+                    continue
+                last = contacts[-1]
+                if left_s <= last.end_s + self.pushed_out_s + _TIME_TOLERANCE_S:
+                    side = self.at_fault(last)
+                    if side is not None and (call is None or last.end_s > call.contact.end_s):
+                        call = Call(side, left_s, "pushed_out", last, pursuer)
+            if call is not None:
+                self.call = call
+                return call.outcome
         return "ball_out"
 
     def _captured(self, state, physics):
-        """P touches the ball, or P's centre lies in the capture zone (E's while E dribbles,
-        the ball's after a shot)."""
-        if physics.touching_ball("pursuer"):
+        """A pursuer touches the ball, or its centre lies in the capture zone (E's while E
+        dribbles, the ball's after a shot); `captured_by` names the first such pursuer."""
+        zone, p = self.capture_zone, state.pursuer
+        placed = zone.placement(state.evader_has_ball, state.evader, state.ball)
+        if physics.touching_ball(self._pursuers[0]) or zone.contains(p.x, p.y, *placed):
+            self.captured_by = self._pursuers[0]
             return True
-        zone = self.capture_zone
-        p = state.pursuer
-        if state.evader_has_ball:
-            e = state.evader
-            return zone.contains(p.x, p.y, e.x, e.y, e.theta, zone.evader_front_m)
-        bx, by, vx, vy = state.ball
-        return zone.contains(p.x, p.y, bx, by, math.atan2(vy, vx), 0.0)
+        # P0 alone is the 1-v-1; a team's others follow in order (GameState.other_pursuers).
+        others = state.other_pursuers
+        if others or self._others:
+            if len(others) != len(self._others):
+                raise ValueError(f"Referee.judge: state must hold the {len(self._pursuers)} "
+                                 f"pursuers {self._pursuers} of the physics the game started "
+                                 f"on, got {1 + len(others)}")
+            for name, p in zip(self._others, others):
+                if physics.touching_ball(name) or zone.contains(p.x, p.y, *placed):
+                    self.captured_by = name
+                    return True
+        return False
 
 
 def _keep(contacts, replace_last, contact):

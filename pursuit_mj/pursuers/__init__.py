@@ -5,6 +5,7 @@ behind one interface.
     p = pursuers.make("self_adaptive", legal=True)   # the robot-level legal form (`legal`)
     p.reset()                  # a game's start: filters restart, what was learned is kept
     action = p(timestep)       # (2,) P's wheel angular velocities (left, right), rad/s
+    team = pursuers.make_team("self_adaptive", legal=True)   # two pursuers: (2, 2) wheels
 
 One file per step of the method: `prediction`, `payoff`, `preference` (Eqs. 8-10), `decision`
 (the tree), `observer` (filters and the observed action); the legal form's planner is `legal`
@@ -32,8 +33,16 @@ NAMES = tuple(_CLASSES)
 # The policies built on the predictor, which take horizon=k (1 .. 4).
 PREDICTIVE = tuple(name for name, (module, _) in _CLASSES.items() if module == "predictive")
 
-__all__ = ["make", "NAMES", "PREDICTIVE", "PreferenceTable", "PreferenceFileError",
-           "PaperPartition", "RelativePartition", "NoPartition", "FunctionPartition",
+# The team intercept's policies (`team_pursuer`): two legal pursuers planning together.
+_TEAMS = {
+    "self_adaptive": "SelfAdaptiveTeam",
+    "equal_preference": "EqualPreferenceTeam",
+    "decentralized": "DecentralizedTeam",
+}
+TEAM_NAMES = tuple(_TEAMS)
+
+__all__ = ["make", "make_team", "NAMES", "TEAM_NAMES", "PREDICTIVE", "PreferenceTable",
+           "PreferenceFileError", "PaperPartition", "RelativePartition", "NoPartition", "FunctionPartition",
            "pursuer_class", "situations"]
 
 
@@ -50,3 +59,16 @@ def pursuer_class(name):
 def make(name, **kwargs):
     """A new pursuer called `name` (one of NAMES) built with kwargs ("oracle" needs env=)."""
     return pursuer_class(name)(**kwargs)
+
+
+def make_team(name, legal=True, **kwargs):
+    """A new team of two pursuers called `name` (one of TEAM_NAMES) built with kwargs; legal
+    must be True (the team plays the legal form only)."""
+    import importlib
+    if not isinstance(name, str) or name not in _TEAMS:
+        raise ValueError(f"unknown team {name!r}; valid names: {', '.join(TEAM_NAMES)}")
+    if legal is not True:
+        raise ValueError(f"legal must be True (the team plays the robot-level legal form "
+                         f"only), got {legal!r}")
+    module = importlib.import_module("pursuit_mj.pursuers.team_pursuer")
+    return getattr(module, _TEAMS[name])(**kwargs)

@@ -28,17 +28,15 @@ class _SteeringPursuer(observer.ObservingPursuer):
 
     def target(self, view):
         """(x, y) m and (vx, vy) m/s of the intercepting point as P estimates it."""
+        zone = self._zone
+        ix, iy = zone.centre(*zone.placement(view.has_ball, view.evader, view.ball))
         if view.has_ball:
             x, y, theta, v, omega = (float(a) for a in view.evader[:5])
-            ix, iy = self._zone.centre(x, y, theta, self._zone.evader_front_m)
             # The point turns with E: its velocity is E's plus omega x (point - centre).
             vx = v * math.cos(theta) - omega * (iy - y)
             vy = v * math.sin(theta) + omega * (ix - x)
             return (float(ix), float(iy)), (vx, vy)
-        bx, by, bvx, bvy = (float(a) for a in view.ball[:4])
-        heading = math.atan2(bvy, bvx) if (bvx or bvy) else 0.0
-        ix, iy = self._zone.centre(bx, by, heading, 0.0)
-        return (float(ix), float(iy)), (bvx, bvy)
+        return (float(ix), float(iy)), (float(view.ball[2]), float(view.ball[3]))
 
     def __call__(self, timestep):
         """P's wheel angular velocities (2,) rad/s for this TimeStep."""

@@ -150,14 +150,20 @@ class Payoff:
         """(A, N) single payoffs J, float64, for P at (px, py) (each broadcast to (A, N): one
         point per P path, or one per pair) against the intercepting points and ball points
         (N, 2) and the goal's centre (2,), all relative to one origin and divided by k."""
+        near, line = self.terms_at_points_scaled(px, py, intercept, ball, goal)
+        w1, w2 = self.weights
+        return w1 * near + w2 * line
+
+    def terms_at_points_scaled(self, px, py, intercept, ball, goal):
+        """(exp(-d1 / k), exp(-d2 / k)), each (A, N) float64: `at_points_scaled`'s two terms
+        before their weights (a team takes each from its nearer pursuer)."""
         d1 = np.hypot(px - intercept[:, 0], py - intercept[:, 1])
         u, length = _shooting_lines(ball, goal)
         qx, qy = px - ball[:, 0], py - ball[:, 1]                   # (A, N): P from the ball
         along = qx * u[:, 0] + qy * u[:, 1]
         across = qx * u[:, 1] - qy * u[:, 0]
         beyond = np.maximum(np.maximum(-along, along - length), 0.0)
-        w1, w2 = self.weights
-        return w1 * np.exp(-d1) + w2 * np.exp(-np.hypot(beyond, across))
+        return np.exp(-d1), np.exp(-np.hypot(beyond, across))
 
     def outer(self, p_xy, targets, dtype=np.float64):
         """(A, N) single payoffs J for every P point (A, 2) against every target of `targets`."""

@@ -146,6 +146,19 @@ class PredictivePursuer(observer.ObservingPursuer):
         super().reset()
         self._start_game()
 
+    def learn(self, situation, view):
+        """Learns E's preference from the virtual action `view` says E took, in the situation of
+        the cycle whose motion the measurement shows, and records this cycle's `situation`;
+        returns the observed action's index (-1 where none was seen)."""
+        observed = -1
+        if view.observed_action is not None and self._had_ball:
+            observed = view.observed_action
+            back = 1 + view.delay_cycles     # the cycle whose motion this measurement shows
+            if self.learns and len(self._history) >= back:
+                self._preferences.update(self._history[-back], observed)
+        self._history.append(situation)
+        return observed
+
     def __call__(self, timestep):
         """P's wheel angular velocities (2,) rad/s for this TimeStep."""
         view, pose = self.observe(timestep)
@@ -155,12 +168,7 @@ class PredictivePursuer(observer.ObservingPursuer):
         situation, observed = -1, -1
         if view.has_ball:
             situation = situations.situation_of(self.partition, pose, view.evader)
-            if view.observed_action is not None and self._had_ball:
-                observed = view.observed_action
-                back = 1 + view.delay_cycles     # the cycle whose motion this measurement shows
-                if self.learns and len(self._history) >= back:
-                    self._preferences.update(self._history[-back], observed)
-            self._history.append(situation)
+            observed = self.learn(situation, view)
             plan = self.decide(pose, view, situation)
         else:
             self._history.clear()

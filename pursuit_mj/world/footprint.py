@@ -29,8 +29,9 @@ class Footprint(typing.NamedTuple):
 
 
 def footprint(name):
-    """The Footprint of robot `name` ('pursuer' or 'evader'), from the model: the shell is
-    centred on the chassis, so its front face is half its length ahead of the centre."""
+    """The Footprint of robot `name` ('pursuer', 'evader' or a team's 'pursuer_0' ...), from
+    the model: the shell is centred on the chassis, so its front face is half its length ahead
+    of the centre."""
     geometry = robot.default_geometry(name)
     return Footprint(geometry.front_face_m, geometry.half_width_m)
 

@@ -3,6 +3,11 @@ state, the wheel commands, the ball's rolling resistance, the dribble and the sh
 
 Physics answers questions about the state and carries out mechanical operations; the task owns
 the game (who wins, when it ends, what E decides). Units: m, s, rad, rad/s for wheels.
+
+A scene holds one evader, `evader`, and one to four pursuers (`Physics.load(pursuers=n)`):
+`pursuer` in the 1-v-1 scene, `pursuer_0` ... `pursuer_{n-1}` in a team's (`scene` says where they
+start). Every robot read-out and command takes any of `robot_names`; contact is watched for each
+pair of `robot_pairs`: each pursuer with E, then each two pursuers.
 """
 
 import math
@@ -15,20 +20,28 @@ from pursuit_mj.world import ball, graphics, robot, scene
 
 
 class Physics(dm_mujoco.Physics):
-    """Physics of `models/scene.xml`, built with `Physics.load()`."""
+    """Physics of `models/scene.xml`, or of its team form, built with `Physics.load()`.
+
+    `robot_names` (pursuers, then 'evader') and `pursuer_names` are tuples read from the model;
+    `robot_pairs` are the pairs (first, second) whose contact is sensed: (pursuer, 'evader') for
+    each pursuer, then (pursuer_i, pursuer_j) for i < j."""
 
     ball_deceleration_mps2 = ball.DECELERATION_MPS2
     # Called with this physics after every physics step when set (video frames between control
     # cycles); None keeps stepping in one call.
     substep_observer = None
-    # When True, `step` records each physics step with P-E contact in `robot_contacts` (the
-    # referee's foul rules), read from the sensors' histories after stepping.
+    # When True, `step` records each physics step with contact of each pair in `pair_contacts`
+    # (the first pursuer's with E also in `robot_contacts`: the referee's foul rules), read from
+    # the sensors' histories after stepping.
     watch_robot_contact = False
 
     @classmethod
-    def load(cls, path=scene.SCENE_XML, ball_deceleration_mps2=ball.DECELERATION_MPS2):
-        """The scene at `path`, compiled; raises scene.ModelError naming a missing or bad file."""
-        model = scene.load_model(path)
+    def load(cls, path=scene.SCENE_XML, ball_deceleration_mps2=ball.DECELERATION_MPS2,
+             pursuers=1):
+        """The scene at `path` with `pursuers` pursuers (1, the 1-v-1 file as it is, to
+        scene.MAX_PURSUERS: `scene.load_model`), compiled; raises scene.ModelError naming a
+        missing or bad file, ValueError a `pursuers` out of range."""
+        model = scene.load_model(path, pursuers)
         physics = cls.from_model(dm_mujoco.wrapper.MjModel(model))
         physics.set_ball_deceleration(ball_deceleration_mps2)
         return physics
@@ -41,9 +54,16 @@ class Physics(dm_mujoco.Physics):
     def _reload_from_data(self, data):
         super()._reload_from_data(data)
         model = self.model.ptr
-        self._geometry = {name: robot.RobotGeometry.from_model(model, name)
-                          for name in scene.ROBOT_NAMES}
-        self._robots = {name: _RobotIndex(model, name) for name in scene.ROBOT_NAMES}
+        self.robot_names = names = scene.robot_names(model)
+        self.pursuer_names = pursuers = names[:-1]
+        if not pursuers or names[-1] != scene.EVADER:
+            raise scene.ModelError(f"a scene needs one or more pursuers and the robot "
+                                   f"{scene.EVADER!r}; this one has the robots {names}")
+        first = pursuers[0]
+        self.robot_pairs = tuple((name, scene.EVADER) for name in pursuers) + tuple(
+            (a, b) for i, a in enumerate(pursuers) for b in pursuers[i + 1:])
+        self._geometry = {name: robot.RobotGeometry.from_model(model, name) for name in names}
+        self._robots = {name: _RobotIndex(model, name) for name in names}
         self._ball_body = model.body("ball").id
         self._ball_qpos = int(model.jnt_qposadr[model.joint("ball_root").id])
         self._ball_dof = int(model.jnt_dofadr[model.joint("ball_root").id])
@@ -59,8 +79,14 @@ class Physics(dm_mujoco.Physics):
         self._ctrl = data.ptr.ctrl
         self._eq_active = data.ptr.eq_active
         self._sensordata = data.ptr.sensordata
-        self._pursuer_ball_sensor = int(model.sensor_adr[model.sensor("pursuer_ball_contact").id])
-        self._robots_sensor = int(model.sensor_adr[model.sensor("pursuer_evader_contact").id])
+        self._ball_sensors = {name: _sensor_address(model, f"{name}_ball_contact")
+                              for name in pursuers}
+        self._pair_sensors = {pair: _sensor_address(model, f"{pair[0]}_{pair[1]}_contact")
+                              for pair in self.robot_pairs}
+        # robots_touching: the one P-E sensor of the 1-v-1 (read every cycle), or all of them.
+        evader_sensors = [self._pair_sensors[name, scene.EVADER] for name in pursuers]
+        self._robots_sensor = evader_sensors[0] if len(pursuers) == 1 else None
+        self._evader_sensors = np.array(evader_sensors)
         self._ball_touch_sensor = int(model.sensor_adr[model.sensor("ball_contact").id])
         # Each robot's colliding geoms and their contact masks as the model defines them
         # (`set_robots_collide`).
@@ -73,30 +99,34 @@ class Physics(dm_mujoco.Physics):
         for index in self._robots.values():
             in_robot[index.geoms] = True
         self._scene_geoms = np.flatnonzero(colliding & ~in_robot)
-        # The histories MuJoCo keeps of the P-E contact sensor and of the robots' positions
+        # The histories MuJoCo keeps of each pair's contact sensor and of the robots' positions
         # and velocities (models/scene.xml): the last `_history_steps` physics steps of each.
-        self._history = data.ptr.history
-        self._contact_history = [_SensorHistory(model, name) for name in (
-            "pursuer_evader_contact", "pursuer_centre", "evader_centre",
-            "pursuer_centre_velocity", "evader_centre_velocity")]
-        self._history_steps = samples = self._contact_history[0].samples
-        if any(h.samples != samples for h in self._contact_history):
-            raise scene.ModelError("the P-E contact sensor and the robots' centre sensors must "
+        self._history = history = data.ptr.history
+        centres = {name: (_SensorHistory(model, f"{name}_centre"),
+                          _SensorHistory(model, f"{name}_centre_velocity")) for name in names}
+        contacts = {pair: _SensorHistory(model, f"{pair[0]}_{pair[1]}_contact")
+                    for pair in self.robot_pairs}
+        self._history_steps = samples = contacts[first, scene.EVADER].samples
+        if any(h.samples != samples for h in (*contacts.values(), *sum(centres.values(), ()))):
+            raise scene.ModelError("the robots' contact sensors and their centre sensors must "
                                    "keep the same number of samples (nsample)")
-        # Views onto the histories (valid for this data) and, for each cursor, the samples in
-        # the order they were taken: the read runs every control cycle.
-        history = self._history
-        self._contact_views = (self._contact_history[0].values(history)[:, 0],
-                               *(h.values(history) for h in self._contact_history[1:]))
-        self._contact_times = self._contact_history[0].times(history)
-        self._contact_cursor = self._contact_history[0].cursor
+        # (time s, first's closing speed, second's closing speed) of each watched step with
+        # contact of each pair; robot_contacts is the first pursuer's with E.
+        self.pair_contacts = {pair: [] for pair in self.robot_pairs}
+        self.robot_contacts = self.pair_contacts[first, scene.EVADER]
+        # For each pair, views onto the histories (valid for this data): (contact, first's and
+        # second's positions, first's and second's velocities, times, cursor, the pair's list);
+        # and, for each cursor, the samples in the order they were taken: the read runs every
+        # control cycle.
+        self._contact_watches = tuple(
+            (sensor.values(history)[:, 0], centres[a][0].values(history),
+             centres[b][0].values(history), centres[a][1].values(history),
+             centres[b][1].values(history), sensor.times(history), sensor.cursor,
+             self.pair_contacts[a, b]) for (a, b), sensor in contacts.items())
         self._contact_order = (np.arange(samples)[:, None] + 1 + np.arange(samples)) % samples
-        self._pursuer_qpos, self._pursuer_dof = self._robots["pursuer"].qpos, self._robots[
-            "pursuer"].dof
-        self._evader_qpos, self._evader_dof = self._robots["evader"].qpos, self._robots[
-            "evader"].dof
-        # (time s, P's closing speed, E's closing speed) of each watched step with contact.
-        self.robot_contacts = []
+        self._pursuer_qpos, self._pursuer_dof = self._robots[first].qpos, self._robots[first].dof
+        self._evader_qpos, self._evader_dof = self._robots[scene.EVADER].qpos, self._robots[
+            scene.EVADER].dof
 
     def set_ball_deceleration(self, deceleration_mps2):
         """Sets the free ball's rolling deceleration in m/s^2 (the paper's 2 by default)."""
@@ -104,12 +134,13 @@ class Physics(dm_mujoco.Physics):
         self._resistance = ball.RollingResistance(self.model.ptr, self.ball_deceleration_mps2)
 
     def set_robots_collide(self, collide=True):
-        """Whether P's and E's bodies collide: True, the game (the model's own contact masks);
-        False, a what-if in which they pass through each other, so that E's body does what E
-        commands however close P comes. Either way each robot collides with the floor and the
-        ball: passing through, P's colliding geoms carry contype 2 and E's 4, both with
-        conaffinity 1, which every other colliding geom's contype and conaffinity must contain
-        (MuJoCo's default, 1, as in this scene); ValueError names a geom that does not."""
+        """Whether the robots' bodies collide: True, the game (the model's own contact masks);
+        False, a what-if in which they all pass through each other, so that E's body does what
+        E commands however close P comes. Either way each robot collides with the floor and the
+        ball: passing through, the colliding geoms of the robot at index k of `robot_names`
+        carry contype 2 << k (P's 2 and E's 4 in the 1-v-1), all with conaffinity 1, which every
+        other colliding geom's contype and conaffinity must contain (MuJoCo's default, 1, as in
+        this scene); ValueError names a geom that does not."""
         model = self.model.ptr
         if not collide:
             others = self._scene_geoms
@@ -119,7 +150,8 @@ class Physics(dm_mujoco.Physics):
                 raise ValueError(f"geom {model.geom(int(bad[0])).name!r} does not collide on "
                                  "contact bit 1: the robots could not pass through each other "
                                  "and still touch it")
-        for name, bit in zip(scene.ROBOT_NAMES, (2, 4)):
+        for index, name in enumerate(self.robot_names):
+            bit = 2 << index
             geoms, (contype, conaffinity) = self._robot_geoms[name], self._robot_masks[name]
             model.geom_contype[geoms] = contype if collide else bit
             model.geom_conaffinity[geoms] = conaffinity if collide else 1
@@ -130,8 +162,9 @@ class Physics(dm_mujoco.Physics):
         """Advances `nstep` physics steps. A free ball's rolling resistance is set again every
         few steps (`ball.RollingResistance.hold_steps`); a `substep_observer`, if set, sees every
         step, on the same schedule, so that a recorded game is the game unrecorded. While
-        `watch_robot_contact` is set, the steps with P-E contact are added to `robot_contacts`
-        (more than the sensors' history of steps at once are stepped in parts that fit it)."""
+        `watch_robot_contact` is set, the steps with contact of each pair are added to its list
+        in `pair_contacts` (the first pursuer's with E is `robot_contacts`; more than the
+        sensors' history of steps at once are stepped in parts that fit it)."""
         model, data = self.model.ptr, self.data.ptr
         observer = self.substep_observer
         held = self.dribbling  # only the task's operations, between control cycles, change it
@@ -161,29 +194,31 @@ class Physics(dm_mujoco.Physics):
             self._record_robot_contacts(nstep)
 
     def _record_robot_contacts(self, nstep):
-        """Appends to `robot_contacts` each of the last `nstep` physics steps in which P touched
-        E: (time s, P's closing speed, E's closing speed), the state at the step's start, as
-        MuJoCo's sensors saw it (`robot_closing_speeds` for the definition). Numpy on the
-        sensors' histories (about 10 us a cycle with contact, 1 us without), nothing per step."""
-        contact, p_pos, e_pos, p_vel, e_vel = self._contact_views
-        if not contact.any():                   # the usual cycle: no contact in the histories
-            return
-        steps = self._contact_order[int(self._history[self._contact_cursor])][-nstep:]
-        steps = steps[contact[steps] > 0.0]
-        if steps.size == 0:
-            return
-        dx, dy = e_pos[:, 0] - p_pos[:, 0], e_pos[:, 1] - p_pos[:, 1]
-        distance = np.hypot(dx, dy)
-        distance[distance == 0.0] = np.inf      # coincident centres: no line, no closing
-        p_closing = (p_vel[:, 0] * dx + p_vel[:, 1] * dy) / distance
-        e_closing = -(e_vel[:, 0] * dx + e_vel[:, 1] * dy) / distance
-        self.robot_contacts.extend(zip(self._contact_times[steps].tolist(),
-                                       p_closing[steps].tolist(), e_closing[steps].tolist()))
+        """Appends to each pair's list in `pair_contacts` (P-E's is `robot_contacts`) each of the
+        last `nstep` physics steps in which the pair touched: (time s, the first's closing
+        speed, the second's closing speed), the state at the step's start, as MuJoCo's sensors
+        saw it (`robot_closing_speeds` for the definition). Numpy on the sensors' histories
+        (about 10 us a cycle with contact, 1 us without, per pair), nothing per step."""
+        history = self._history
+        for contact, p_pos, e_pos, p_vel, e_vel, times, cursor, found in self._contact_watches:
+            if not contact.any():               # the usual cycle: no contact in the histories
+                continue
+            steps = self._contact_order[int(history[cursor])][-nstep:]
+            steps = steps[contact[steps] > 0.0]
+            if steps.size == 0:
+                continue
+            dx, dy = e_pos[:, 0] - p_pos[:, 0], e_pos[:, 1] - p_pos[:, 1]
+            distance = np.hypot(dx, dy)
+            distance[distance == 0.0] = np.inf  # coincident centres: no line, no closing
+            p_closing = (p_vel[:, 0] * dx + p_vel[:, 1] * dy) / distance
+            e_closing = -(e_vel[:, 0] * dx + e_vel[:, 1] * dy) / distance
+            found.extend(zip(times[steps].tolist(), p_closing[steps].tolist(),
+                             e_closing[steps].tolist()))
 
     # Read-outs ------------------------------------------------------------------------------
 
     def pose(self, name):
-        """(x m, y m, theta rad) of robot `name` ('pursuer' or 'evader'); theta is the yaw.
+        """(x m, y m, theta rad) of robot `name` (one of `robot_names`); theta is the yaw.
         Read from the free joint's qpos, so it is current right after a step."""
         q = self._robot(name).qpos
         x, y, _, w, qx, qy, qz = self._qpos[q:q + 7]
@@ -235,37 +270,53 @@ class Physics(dm_mujoco.Physics):
 
     def touching_ball(self, name):
         """True if any geom of robot `name` is in contact with the ball."""
-        if name == "pursuer":  # the game asks this every cycle: the scene's contact sensor
-            return self._sensordata[self._pursuer_ball_sensor] > 0.0
+        sensor = self._ball_sensors.get(name)
+        if sensor is not None:  # a pursuer, asked every cycle: the scene's contact sensor
+            return self._sensordata[sensor] > 0.0
         data = self.data.ptr
         pairs = data.contact.geom[:data.ncon]
         with_ball = pairs[(pairs == self._ball_geom).any(axis=1)]
         return bool(np.isin(with_ball, self._robot(name).geoms).any())
 
     def robots_touching(self):
-        """True if any geom of P is in contact with any geom of E (a push, not a capture)."""
-        return self._sensordata[self._robots_sensor] > 0.0
+        """True if any geom of a pursuer is in contact with any geom of E (a push, not a
+        capture); in the 1-v-1, P's contact with E."""
+        if self._robots_sensor is not None:     # the 1-v-1 asks this every cycle
+            return self._sensordata[self._robots_sensor] > 0.0
+        return bool((self._sensordata[self._evader_sensors] > 0.0).any())
 
-    def robot_closing_speeds(self):
-        """(P's, E's) closing speed in m/s: each robot's velocity component along the line from
-        its centre to the other's (positive: moving toward the other)."""
+    def pair_touching(self, first, second):
+        """True if any geom of robot `first` is in contact with any geom of robot `second`, from
+        the pair's contact sensor (either order of a pair in `robot_pairs`)."""
+        return bool(self._sensordata[self._pair_sensor(first, second)] > 0.0)
+
+    def robot_closing_speeds(self, first=None, second=None):
+        """(first's, second's) closing speed in m/s: each robot's velocity component along the
+        line from its centre to the other's (positive: moving toward the other). By default
+        first is the first pursuer (P in the 1-v-1) and second is E."""
         qpos, qvel = self._qpos, self._qvel
         p, e = self._pursuer_qpos, self._evader_qpos
+        pd, ed = self._pursuer_dof, self._evader_dof
+        if first is not None or second is not None:
+            one = self._robot(self.pursuer_names[0] if first is None else first)
+            other = self._robot(scene.EVADER if second is None else second)
+            (p, pd), (e, ed) = (one.qpos, one.dof), (other.qpos, other.dof)
         dx, dy = float(qpos[e] - qpos[p]), float(qpos[e + 1] - qpos[p + 1])
         distance = math.hypot(dx, dy)
         if distance == 0.0:
             return 0.0, 0.0
         dx, dy = dx / distance, dy / distance
-        pd, ed = self._pursuer_dof, self._evader_dof
         return (float(qvel[pd] * dx + qvel[pd + 1] * dy),
                 float(-qvel[ed] * dx - qvel[ed + 1] * dy))
 
     # Wheels ---------------------------------------------------------------------------------
 
-    def wheel_speeds(self, v, omega, robot="pursuer"):
-        """(left, right) wheel angular velocities in rad/s that drive robot `robot` at forward
-        speed v m/s and yaw rate omega rad/s. Raises ValueError if (v, omega) is not finite or
-        needs a wheel speed beyond the actuators' ctrlrange."""
+    def wheel_speeds(self, v, omega, robot=None):
+        """(left, right) wheel angular velocities in rad/s that drive robot `robot` (by default
+        the first pursuer, P in the 1-v-1) at forward speed v m/s and yaw rate omega rad/s.
+        Raises ValueError if (v, omega) is not finite or needs a wheel speed beyond the
+        actuators' ctrlrange."""
+        robot = self.pursuer_names[0] if robot is None else robot
         geometry = self.geometry(robot)
         if not (math.isfinite(v) and math.isfinite(omega)):
             raise ValueError(f"(v, omega) must be finite, got ({v!r}, {omega!r})")
@@ -351,8 +402,24 @@ class Physics(dm_mujoco.Physics):
     def _robot(self, name):
         try:
             return self._robots[name]
-        except KeyError:
-            raise ValueError(f"robot must be one of {scene.ROBOT_NAMES}, got {name!r}") from None
+        except (KeyError, TypeError):
+            raise ValueError(f"robot must be one of this scene's robots {self.robot_names}, "
+                             f"got {name!r}") from None
+
+    def _pair_sensor(self, first, second):
+        self._robot(first)
+        self._robot(second)
+        sensors = self._pair_sensors
+        sensor = sensors.get((first, second), sensors.get((second, first)))
+        if sensor is None:
+            raise ValueError(f"robots {first!r} and {second!r} are not a pair with a contact "
+                             f"sensor; the pairs are {self.robot_pairs}")
+        return sensor
+
+
+def _sensor_address(model, name):
+    """Where sensor `name`'s value starts in MjData.sensordata."""
+    return int(model.sensor_adr[model.sensor(name).id])
 
 
 class _SensorHistory:

@@ -29,9 +29,11 @@ class RobotGeometry:
 
     @classmethod
     def from_model(cls, model, robot="pursuer"):
-        """Reads the geometry of `robot` ('pursuer' or 'evader') from a compiled scene model."""
-        if robot not in scene.ROBOT_NAMES:
-            raise ValueError(f"robot must be one of {scene.ROBOT_NAMES}, got {robot!r}")
+        """Reads the geometry of `robot` (one of `scene.robot_names(model)`) from a compiled
+        scene model."""
+        names = scene.robot_names(model)
+        if robot not in names:
+            raise ValueError(f"robot must be one of this scene's robots {names}, got {robot!r}")
         left = model.body(f"{robot}_left_wheel")
         right = model.body(f"{robot}_right_wheel")
         shell = model.geom(f"{robot}_shell")
@@ -78,8 +80,10 @@ def wheel_pair(wheels, what):
 
 @functools.lru_cache(maxsize=None)
 def default_geometry(robot="pursuer"):
-    """The geometry of `robot` in the intercept scene (`models/scene.xml`)."""
-    return RobotGeometry.from_model(scene.scene_model(), robot)
+    """The geometry of `robot` in the intercept scene (`models/scene.xml`): 'pursuer' and
+    'evader' of the 1-v-1, or any robot of the largest team scene ('pursuer_0' ...)."""
+    pursuers = 1 if robot in scene.ROBOT_NAMES else scene.MAX_PURSUERS
+    return RobotGeometry.from_model(scene.scene_model(pursuers), robot)
 
 
 def unicycle(x, y, theta, speed_mps, omega_rad_s, duration_s):
