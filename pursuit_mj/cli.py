@@ -103,11 +103,13 @@ def positive_int(text):
 
 # render's start angle where --angle is not given (the dribble and shot tasks).
 _RENDER_ANGLE_RAD = 1.0
+# render's pursuer where neither --pursuer nor --team is given.
+_RENDER_PURSUER = "self_adaptive"
 
 
 def _render(args):
     from pursuit_mj import evaders, pursuers, suite
-    from pursuit_mj.experiments import render, table1
+    from pursuit_mj.experiments import protocol, render, table1
 
     # Everything the encoder would refuse, and every flag, is checked before the game is played.
     fmt = render.video_format(args.out, args.format)
@@ -121,8 +123,16 @@ def _render(args):
     warnings = render.check_video(fmt, args.width, args.height, fps)
     for warning in warnings + ([] if drawn else table1.angle_warnings([angle])):
         print(f"pursuit-mj render: warning: {warning}", file=sys.stderr)
+    if args.team is not None:
+        for flag, given in (("--pursuer", args.pursuer), ("--horizon", args.horizon)):
+            if given is not None:
+                raise UsageError(f"{flag} is the 1-v-1 game's; --team {args.team} names the "
+                                 f"team's two pursuers (P0, P1) and their settings itself: "
+                                 f"give --team or {flag}, not both")
+    args.pursuer = args.pursuer or _RENDER_PURSUER
+    args.horizon = args.horizon or protocol.HORIZON
     predictive = args.pursuer in pursuers.PREDICTIVE
-    if args.legal and not predictive:
+    if args.legal and not predictive and args.team is None:
         raise UsageError(f"--legal is a form of the predictive pursuers "
                          f"({', '.join(pursuers.PREDICTIVE)}), not of {args.pursuer!r}")
     if args.evader_weights is not None and args.evader != "learned":
@@ -139,25 +149,38 @@ def _render(args):
         task_kwargs["start_angle"] = angle
     if args.contact is not None:
         task_kwargs["contact"] = args.contact
+    if args.team is not None:
+        task_kwargs["pursuers"] = 2
     env = suite.load("intercept", args.task, task_kwargs=task_kwargs)
     from pursuit_mj.experiments.study import games
-    pursuer = games.make_pursuer(args.pursuer, env=env, horizon=args.horizon,
-                                 **({"legal": True} if args.legal else {}))
     # The caption's start heading is read from the game after its reset (the random task's too).
-    caption = render.Caption.of_game(args.pursuer, args.evader, args.task, legal=args.legal,
-                                     horizon=args.horizon, weights=args.evader_weights,
-                                     contact=args.contact)
+    if args.team is not None:
+        pursuer = pursuers.make_team(args.team, legal=True)
+        caption = render.Caption.of_team(args.team, args.evader, args.task,
+                                         weights=args.evader_weights, contact=args.contact)
+    else:
+        pursuer = games.make_pursuer(args.pursuer, env=env, horizon=args.horizon,
+                                     **({"legal": True} if args.legal else {}))
+        caption = render.Caption.of_game(args.pursuer, args.evader, args.task, legal=args.legal,
+                                         horizon=args.horizon, weights=args.evader_weights,
+                                         contact=args.contact)
     recorder = render.FrameRecorder(env.physics, args.camera, args.width, args.height, fps,
                                     caption=caption)
     started = time.perf_counter()
     outcome = render.record_game(env, pursuer, recorder, progress=args.progress)
     path = render.write_video(recorder.frames, args.out, fps, fmt)
-    (ex, ey, eh), (px, py, ph) = (recorder.start_poses[n] for n in ("evader", "pursuer"))
-    game = (f"random game (drawn from --seed {args.seed}: E at ({ex:.2f}, {ey:.2f}) m heading "
-            f"{eh:.2f} rad, P at ({px:.2f}, {py:.2f}) m heading {ph:.2f} rad)" if drawn else
-            f"{args.task} game at start angle {eh:.2f} rad")
+    poses = dict(recorder.start_poses)
+    ex, ey, eh = poses.pop("evader")
+    starts = ", ".join(f"{render.robot_label(name)} at ({x:.2f}, {y:.2f}) m heading {h:.2f} rad"
+                       for name, (x, y, h) in poses.items())
+    team = f" of the {args.team} team" if args.team is not None else ""
+    game = (f"random game{team} (drawn from --seed {args.seed}: E at ({ex:.2f}, {ey:.2f}) m "
+            f"heading {eh:.2f} rad, {starts})" if drawn else
+            f"{args.task} game{team} at start angle {eh:.2f} rad")
     rules = f" (contact {args.contact})" if args.contact else ""
-    print(f"{game}{rules}: {render.outcome_text(outcome)} after {env.physics.time():.1f} s; "
+    result = (render.outcome_text(outcome, render.deciding_pursuer(env.task.referee, outcome),
+                                  team=True) if team else render.outcome_text(outcome))
+    print(f"{game}{rules}: {result} after {env.physics.time():.1f} s; "
           f"{len(recorder.frames)} frames -> {path} ({time.perf_counter() - started:.1f} s)")
 
 
@@ -175,6 +198,9 @@ def _table1(args):
         sigma_xy, sigma_theta = table1.Table1Config.sigma_xy_m, table1.Table1Config.sigma_theta_rad
     else:
         sigma_xy, sigma_theta = args.noise
+    if args.team:
+        return _team_table1(args, sigma_xy, sigma_theta)
+    args.out = args.out or "results/table1"
     config = table1.Table1Config(angles=args.angles, games=args.games, pursuers=args.pursuers,
                                  horizon=args.horizon, sigma_xy_m=sigma_xy,
                                  sigma_theta_rad=sigma_theta, seed=args.seed,
@@ -194,6 +220,35 @@ def _table1(args):
     print(f"table1: {_played_now(result.played, result.wall_s)}, {result.stored} of "
           f"{config.study().total_games} stored ({args.backend}); results in {args.out}/ "
           f"({', '.join(table1.FILES)}, paths/, preferences/)")
+
+
+def _team_table1(args, sigma_xy, sigma_theta):
+    from pursuit_mj.experiments import protocol, team_table1
+
+    # The team Table 1 plays every team and the solo legal pursuer: these choose nothing there.
+    for flag, given in (("--pursuers", args.pursuers != protocol.PAIRED),
+                        ("--horizon", args.horizon != protocol.HORIZON), ("--legal", args.legal),
+                        ("--plot-games", args.plot_games is not None)):
+        if given:
+            raise UsageError(f"{flag} is the solo Table 1's; --team plays the teams "
+                             f"{', '.join(team_table1.TEAMS)} and the solo legal "
+                             f"{team_table1.SOLO} pursuer at k = {protocol.HORIZON}")
+    args.out = args.out or "results/table1-team"
+    config = team_table1.TeamTable1Config(
+        angles=args.angles, games=args.games, sigma_xy_m=sigma_xy, sigma_theta_rad=sigma_theta,
+        seed=args.seed, task_kwargs={"contact": args.contact} if args.contact else (),
+        evader=args.evader)
+    for text in config.warnings():
+        print(f"pursuit-mj table1: warning: {text}", file=sys.stderr)
+    result = team_table1.play(config, args.out, workers=args.workers, force=args.force,
+                              progress=args.progress, backend=args.backend,
+                              address=args.address)
+    for note in result.notes:
+        print(f"table1: {note}", file=sys.stderr)
+    print(open(f"{args.out}/table1.md").read())
+    print(f"table1: {_played_now(result.played, result.wall_s)}, {result.stored} of "
+          f"{config.study().total_games} stored ({args.backend}); results in {args.out}/ "
+          f"({', '.join(team_table1.FILES)})")
 
 
 def _played_now(played, wall_s):
@@ -342,15 +397,38 @@ def _train_evader_arguments(commands):
     parser.set_defaults(run=_train_evader)
 
 
-def _league(args):
-    from pursuit_mj.experiments import league
+# The league's options of the solo pursuers' form, which the team league refuses.
+_LEAGUE_SOLO_FORM = (("--legal/--no-legal", "legal"), ("--legal-prediction", "legal_prediction"),
+                     ("--evader-speed", "evader_speed"), ("--horizon", "horizon"))
 
+
+def _noting(action):
+    """`action` that also notes its dest in the namespace's `given` (an option given, even at
+    its default)."""
+
+    class Noting(action):
+        def __call__(self, parser, namespace, values, option_string=None):
+            super().__call__(parser, namespace, values, option_string)
+            namespace.given = getattr(namespace, "given", frozenset()) | {self.dest}
+
+    return Noting
+
+
+def _league(args):
+    from pursuit_mj import pursuers
+    from pursuit_mj.experiments import league, protocol
+
+    for flag, name in _LEAGUE_SOLO_FORM:
+        if args.team and name in getattr(args, "given", ()):
+            raise UsageError(f"{flag} is the solo league's; --team plays the teams "
+                             f"({', '.join(pursuers.TEAM_NAMES)}) in their own legal form at "
+                             f"k = {protocol.HORIZON}: give --team or {flag}, not both")
     config = league.LeagueConfig(
         pursuers=args.pursuers, evaders=args.evaders, games=args.games, angles=args.angles,
         random_chains=args.random_chains, legal=args.legal,
         legal_prediction=args.legal_prediction, evader_speed=args.evader_speed,
         contact=args.contact, seed=args.seed, horizon=args.horizon,
-        evader_weights=args.evader_weights)
+        evader_weights=args.evader_weights, team=args.team)
     result = league.run(config, args.out, workers=args.workers, backend=args.backend,
                         address=args.address, force=args.force, progress=args.progress)
     for note in result.notes:
@@ -368,8 +446,8 @@ def _league(args):
 
 
 def _league_arguments(commands):
-    from pursuit_mj import evaders
-    from pursuit_mj.experiments import league
+    from pursuit_mj import evaders, pursuers
+    from pursuit_mj.experiments import league, protocol
     from pursuit_mj.game import referee, scenario
 
     defaults = league.LeagueConfig.__dataclass_fields__
@@ -380,9 +458,17 @@ def _league_arguments(commands):
         "DIR/table1_starts/ and DIR/held_out/ (a stopped run resumes where it was); then write "
         "DIR/league.md (P's win rates with Wilson intervals, and self_adaptive - "
         "equal_preference paired on the same seeds with a paired t interval over chains), "
-        "DIR/win_rates.png and DIR/summary.json.")
-    parser.add_argument("--pursuers", type=_names, default=defaults["pursuers"].default,
-                        help="comma-separated pursuer names, from: " + ", ".join(_pursuer_names()))
+        "DIR/win_rates.png and DIR/summary.json. --team: the teams of two pursuers against "
+        "the evaders, in the team task.")
+    parser.add_argument("--team", action="store_true",
+                        help="a team league: teams of two pursuers (pursuers.make_team) against "
+                             "the evaders in the team task, in their own legal form (not with "
+                             "--legal, --legal-prediction, --evader-speed, --horizon)")
+    parser.add_argument("--pursuers", type=_names, default=None,
+                        help="comma-separated pursuer names, from: " + ", ".join(_pursuer_names())
+                        + "; with --team team names, from: " + ", ".join(pursuers.TEAM_NAMES)
+                        + " (default: " + ",".join(protocol.PAIRED) + "; with --team all "
+                        "teams)")
     parser.add_argument("--evaders", type=_names, default=defaults["evaders"].default,
                         help="comma-separated evader names, from: "
                         + ", ".join(evaders.PLAYABLE_BY_NAME))
@@ -397,23 +483,25 @@ def _league_arguments(commands):
     parser.add_argument("--random-chains", type=_whole_number(0, "--random-chains"),
                         default=defaults["random_chains"].default, metavar="C",
                         help="chains on held-out random starts per pursuer x evader (0: none)")
-    parser.add_argument("--legal", action=argparse.BooleanOptionalAction,
+    parser.add_argument("--legal", action=_noting(argparse.BooleanOptionalAction),
                         default=defaults["legal"].default,
                         help="the predictive pursuers' legal form (the default; --no-legal: the "
                              "paper's)")
     parser.add_argument("--legal-prediction", choices=scenario.LEGAL_PREDICTIONS,
+                        action=_noting(argparse._StoreAction),
                         default=defaults["legal_prediction"].default,
                         help="what the legal form predicts of the bodies: the brake rule, or "
                              "each action held for the step (docs/scenario.md, The legal "
                              "pursuer)")
     parser.add_argument("--evader-speed", choices=scenario.LEGAL_EVADER_SPEEDS, default=None,
+                        action=_noting(argparse._StoreAction),
                         help="the speed the legal form predicts E at: the one P's filter "
                              "estimates, or E's top speed (default: the legal form's, "
                              "estimated)")
     parser.add_argument("--contact", choices=referee.CONTACT_RULES, default=None,
                         help="the body-contact rule (default: the task's, foul)")
     parser.add_argument("--horizon", type=_horizon, default=defaults["horizon"].default,
-                        help=_horizon_help())
+                        action=_noting(argparse._StoreAction), help=_horizon_help())
     parser.add_argument("--seed", type=_whole_number(0, "--seed"), default=0,
                         help="the seed every game's seed comes from (0: Table 1's own games on "
                              "its starts)")
@@ -492,8 +580,13 @@ def _build():
                              "paper's form")
     table1.add_argument("--seed", type=_whole_number(0, "--seed", 2**63 - 1), default=0,
                         help="the seed every game's seed comes from")
-    table1.add_argument("--out", default="results/table1", metavar="DIR",
-                        help="the results' directory: database, table, CSV, plots")
+    table1.add_argument("--team", action="store_true",
+                        help="the team intercept: every team (pursuers.make_team) and the solo "
+                             "legal self_adaptive pursuer on the same seeds, two pursuers "
+                             "against E")
+    table1.add_argument("--out", default=None, metavar="DIR",
+                        help="the results' directory: database, table, CSV, plots (default: "
+                             "results/table1; with --team results/table1-team)")
     table1.add_argument("--plot-games", type=_game_numbers, default=None,
                         help="comma-separated game numbers whose paths are drawn in OUT/paths/ "
                              "(default: the first and the last)")
@@ -535,18 +628,27 @@ def _build():
     render = commands.add_parser(
         "render", help="render one game to MP4 or GIF, headless",
         description="Play one game and write it to a video (MP4 or GIF), headless: from the "
-        "play camera (straight down, following P, E and the ball) or one of the scene's, with "
-        "a caption naming the players, E's start heading as played, the time and the outcome, "
-        "and a ring round the ball. Everything is checked before the game is played; the "
-        "video's folder must exist.")
+        "play camera (straight down, following every robot and the ball) or one of the "
+        "scene's, with a caption naming the players, E's start heading as played, the time and "
+        "the outcome, and a ring round the ball; --team plays two pursuers (P0, P1) against E "
+        "and names each in its colour and who decided the game. Everything is checked before "
+        "the game is played; the video's folder must exist.")
     render.add_argument("--task", default=scenario.TABLE1_TASK, choices=scenario.TASKS,
                         help="the game's start: E dribbling at --angle, E's shot along it, or "
                              "starts drawn from --seed")
     render.add_argument("--angle", type=float, default=None,
                         help=f"E's start angle of the dribble and shot tasks, rad (default: "
                              f"{_RENDER_ANGLE_RAD}; the random task draws it)")
-    render.add_argument("--pursuer", default="self_adaptive", choices=_pursuer_names(),
-                        metavar="NAME", help="one of: " + ", ".join(_pursuer_names()))
+    render.add_argument("--pursuer", default=None, choices=_pursuer_names(),
+                        metavar="NAME", help="one of: " + ", ".join(_pursuer_names())
+                        + f" (default: {_RENDER_PURSUER}; not with --team)")
+    from pursuit_mj import pursuers
+
+    render.add_argument("--team", default=None, choices=pursuers.TEAM_NAMES, metavar="NAME",
+                        help="a team game instead: two pursuers (P0, P1) against E, one of: "
+                             + ", ".join(pursuers.TEAM_NAMES)
+                             + " (default: none, the 1-v-1 game; not with --pursuer or "
+                             "--horizon)")
     render.add_argument("--evader", choices=evaders.PLAYABLE_BY_NAME, default="rule_based",
                         metavar="NAME", help="E, one of: " + ", ".join(evaders.PLAYABLE_BY_NAME)
                         + " (default: the rule-based evader, the paper's)")
@@ -557,14 +659,15 @@ def _build():
                         metavar="RULE", help="the body-contact rule, one of: "
                         + ", ".join(referee.CONTACT_RULES) + " (docs/scenario.md, Body contact;"
                         " default: the task's, foul)")
-    render.add_argument("--horizon", type=_horizon, default=protocol.HORIZON,
-                        help=_horizon_help())
+    render.add_argument("--horizon", type=_horizon, default=None,
+                        help=_horizon_help() + f" (default: {protocol.HORIZON}; not with --team)")
     render.add_argument("--legal", action="store_true",
-                        help="a predictive pursuer's legal form (default: the paper's form)")
+                        help="a predictive pursuer's legal form (default: the paper's form; a "
+                             "team plays its own form)")
     render.add_argument("--camera", default=render_module.PLAY_CAMERA, choices=cameras,
                         help=f"{render_module.PLAY_CAMERA}: straight down, following P, E "
-                             "and the ball; the scene's own: overview, the whole field from "
-                             "above; broadcast, from the side")
+                             "(a team's pursuers too) and the ball; the scene's own: overview, "
+                             "the whole field from above; broadcast, from the side")
     render.add_argument("--width", type=positive_int, default=640, help="pixels")
     render.add_argument("--height", type=positive_int, default=480, help="pixels")
     render.add_argument("--fps", type=positive_int, default=None,

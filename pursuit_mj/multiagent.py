@@ -64,6 +64,29 @@ learned (as Table 1's chains do). `options={"new_chain": False}` reseeds without
 
 Render modes: "rgb_array" (headless, EGL; `width` x `height` from `camera`), and "human" (MuJoCo's
 viewer) where a display exists.
+
+Team games: `pursuers=n` (2 to 4; 1, the default, is the game above) plays n pursuers against E,
+as the team task does (`intercept.observation_sizes(n)`). The agents are "pursuer_0" ...
+"pursuer_{n-1}" and "evader". `pursuer=` then names a built-in team (one of TEAM_POLICIES,
+`pursuers.make_team`, with pursuer_kwargs), which drives every pursuer seat at once and plays
+with n = 2 only (the team planner plans for two); a one-against-one pursuer is not offered for a
+seat, as it plans for a lone P and reads the one-against-one task's view. The rest as above, per
+robot:
+
+| agent       | action | observation, float64, shape (5 n + 11,)                         |
+|-------------|--------|-----------------------------------------------------------------|
+| "pursuer_i" | P's    | pursuer_i_pose (3), pursuer_i_velocity (2), exactly; then each  |
+|             |        | teammate's pose and velocity in seat order, exactly; then the   |
+|             |        | team's shared view of E and the ball, as P's (evader_pose ...   |
+|             |        | time, the task's own draws)                                     |
+| "evader"    | E's    | evader_pose, evader_velocity, exactly; then for each pursuer j  |
+|             |        | in seat order pursuer_j_pose (3), _fresh, _delay through E's    |
+|             |        | own copy of the noise; then ball_position ... time as E's       |
+
+(`pursuer_observation_sizes(i, n)` and `evader_observation_sizes(n)` give the keys in order.)
+Rewards: every pursuer gets the team's payoff J (the task's: each distance by the nearer pursuer)
+and its +-1, E the negative; "winner" says "pursuer" for the pursuers' side. `state()` holds
+every pursuer's state in seat order (`state_sizes(n)`).
 """
 
 import collections
@@ -77,6 +100,7 @@ from gymnasium import logger, spaces
 from pursuit_mj import evaders, pursuers, suite
 from pursuit_mj.game import intercept, observation_bounds
 from pursuit_mj.game.game_state import EvaderCommand
+from pursuit_mj.world import scene
 
 AGENTS = ("pursuer", "evader")
 ACTION_FORMS = ("wheels", "velocity")
@@ -85,6 +109,10 @@ TASKS = suite.TASKS_BY_DOMAIN["intercept"]
 # "oracle" reads E's next command from a copy of the task's evader, which a learner has not
 # given yet when P decides.
 PURSUER_POLICIES = tuple(name for name in pursuers.NAMES if name != "oracle")
+# A team game's built-in pursuers: a whole team (`pursuers.make_team`), for this many pursuers.
+TEAM_POLICIES = pursuers.TEAM_NAMES
+TEAM_POLICY_PURSUERS = 2
+MAX_PURSUERS = scene.MAX_PURSUERS
 HAS_DISPLAY = bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 RENDER_MODES = ("human", "rgb_array") if HAS_DISPLAY else ("rgb_array",)
 
@@ -105,6 +133,71 @@ def parallel_env(task="dribble", **kwargs):
     return InterceptParallelEnv(task, **kwargs)
 
 
+def pursuer_agents(pursuers=1):
+    """The pursuers' agent names in a game of `pursuers` pursuers: ("pursuer",) for the
+    one-against-one, else ("pursuer_0", ..., "pursuer_{n-1}") (each its robot's name)."""
+    return scene.pursuer_names(check_pursuers(pursuers))
+
+
+def pursuer_observation_sizes(seat=0, pursuers=1):
+    """Key -> length of the observation of pursuer `seat` (0 .. pursuers - 1) in a game of
+    `pursuers` pursuers: PURSUER_OBSERVATION_SIZES for the one-against-one; in a team game its
+    own pose and velocity, each teammate's in seat order, then the team's shared view."""
+    names = pursuer_agents(pursuers)
+    if isinstance(seat, bool) or not isinstance(seat, (int, np.integer)) \
+            or not 0 <= seat < len(names):
+        raise ValueError(f"seat must be a whole number from 0 to {len(names) - 1} (one per "
+                         f"pursuer), got {seat!r}")
+    if len(names) == 1:
+        return PURSUER_OBSERVATION_SIZES
+    task_sizes = intercept.observation_sizes(len(names))
+    order = [names[seat]] + [name for name in names if name != names[seat]]
+    own = [(f"{name}_{key}", task_sizes[f"{name}_{key}"]) for name in order
+           for key in ("pose", "velocity")]
+    shared = [(key, size) for key, size in task_sizes.items() if not key.startswith("pursuer")]
+    return collections.OrderedDict(own + shared)
+
+
+def evader_observation_sizes(pursuers=1):
+    """Key -> length of E's observation in a game of `pursuers` pursuers:
+    EVADER_OBSERVATION_SIZES for the one-against-one; with a team, each pursuer's pose, _fresh
+    and _delay in seat order take P's place."""
+    names = pursuer_agents(pursuers)
+    if len(names) == 1:
+        return EVADER_OBSERVATION_SIZES
+    seen = [(f"{name}{suffix}", size) for name in names
+            for suffix, size in (("_pose", 3), ("_pose_fresh", 1), ("_pose_delay", 1))]
+    rest = list(EVADER_OBSERVATION_SIZES.items())
+    return collections.OrderedDict(rest[:2] + seen + rest[5:])
+
+
+def state_sizes(pursuers=1):
+    """Key -> length of `state()` in a game of `pursuers` pursuers: STATE_SIZES for the
+    one-against-one; with a team, each pursuer's 5 in seat order in P's place."""
+    names = pursuer_agents(pursuers)
+    if len(names) == 1:
+        return STATE_SIZES
+    return collections.OrderedDict([(name, 5) for name in names]
+                                   + list(STATE_SIZES.items())[1:])
+
+
+def check_pursuers(pursuers, pursuer=None):
+    """`pursuers` as an int if it is a whole number from 1 to MAX_PURSUERS (and, with a built-in
+    team `pursuer`, TEAM_POLICY_PURSUERS); else ValueError saying what each side allows."""
+    if (isinstance(pursuers, bool) or not isinstance(pursuers, (int, np.integer))
+            or not 1 <= pursuers <= MAX_PURSUERS):
+        raise ValueError(f"pursuers must be a whole number from 1 to {MAX_PURSUERS} (1: the "
+                         f"one-against-one game; 2 to {MAX_PURSUERS}: a team of pursuer agents; "
+                         f"a built-in team, pursuer=, plays with {TEAM_POLICY_PURSUERS}), got "
+                         f"{pursuers!r}")
+    if pursuer is not None and 1 < pursuers != TEAM_POLICY_PURSUERS:
+        raise ValueError(f"a built-in team (pursuer={pursuer!r}) plays with pursuers="
+                         f"{TEAM_POLICY_PURSUERS} only (the team planner plans for two), got "
+                         f"pursuers={pursuers}; with {pursuers} pursuers every pursuer is an "
+                         f"agent (pursuer=None)")
+    return int(pursuers)
+
+
 def winner(outcome):
     """Who won a game that ended in `outcome`: "pursuer", "evader", or None (still running, or
     the time limit)."""
@@ -119,10 +212,13 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
     """P against E in one intercept task, as a PettingZoo parallel environment (module docstring
     for the spaces, rewards and ends).
 
-    task: "dribble", "shot" or "random"; pursuer, evader: None (an agent) or the name of a
-    built-in policy, with pursuer_kwargs / evader_kwargs for it (at most one side built in);
-    task_kwargs, environment_kwargs: as `suite.load` takes them (E is given here, not as
-    task_kwargs["evader"]); action_form: "wheels" or "velocity"; evader_shot: "action" or "rule";
+    task: "dribble", "shot" or "random"; pursuers: how many pursuers, 1 (the one-against-one)
+    to MAX_PURSUERS (a team: agents pursuer_0 ...); pursuer, evader: None (agents) or the name
+    of a built-in policy (pursuer: one of PURSUER_POLICIES, or with pursuers=2 a team of
+    TEAM_POLICIES that drives both seats), with pursuer_kwargs / evader_kwargs for it (at most
+    one side built in); task_kwargs, environment_kwargs: as `suite.load` takes them (E and the
+    number of pursuers are given here, not as task_kwargs["evader"] or ["pursuers"]);
+    action_form: "wheels" or "velocity"; evader_shot: "action" or "rule";
     render_mode: None or one of RENDER_MODES, with width, height (pixels) and camera.
     `game` is the dm_control environment underneath (`game.task.outcome`, `game.physics`).
     """
@@ -130,11 +226,12 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
     metadata = {"name": "pursuit_mj_intercept_v0", "render_modes": list(RENDER_MODES),
                 "render_fps": 10, "is_parallelizable": True}
 
-    def __init__(self, task="dribble", *, pursuer=None, evader=None, pursuer_kwargs=None,
-                 evader_kwargs=None, task_kwargs=None, environment_kwargs=None,
-                 action_form="wheels", evader_shot="action", render_mode=None, width=640,
-                 height=480, camera="overview"):
+    def __init__(self, task="dribble", *, pursuers=1, pursuer=None, evader=None,
+                 pursuer_kwargs=None, evader_kwargs=None, task_kwargs=None,
+                 environment_kwargs=None, action_form="wheels", evader_shot="action",
+                 render_mode=None, width=640, height=480, camera="overview"):
         _check_choice("task", task, TASKS)
+        self.pursuers = check_pursuers(pursuers, pursuer)
         _check_choice("action_form", action_form, ACTION_FORMS)
         _check_choice("evader_shot", evader_shot, EVADER_SHOTS)
         if render_mode is not None:
@@ -142,8 +239,12 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
                 raise ValueError("render_mode 'human' needs a display (DISPLAY is not set); "
                                  "valid render modes here: " + ", ".join(RENDER_MODES))
             _check_choice("render_mode", render_mode, RENDER_MODES)
-        if pursuer is not None:
+        if pursuer is not None and self.pursuers == 1:
             _check_choice("pursuer", pursuer, PURSUER_POLICIES)
+        elif pursuer is not None and pursuer not in TEAM_POLICIES:
+            raise ValueError(f"unknown pursuer {pursuer!r} for a team of {self.pursuers} (a "
+                             f"built-in team drives both seats); valid: "
+                             f"{', '.join(TEAM_POLICIES)}")
         if evader is not None:
             _check_choice("evader", evader, evaders.NAMES)
         if pursuer is not None and evader is not None:
@@ -158,6 +259,11 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
         if "evader" in task_kwargs:
             raise ValueError("give E with evader= (None for an agent, or one of "
                              f"{', '.join(evaders.NAMES)}), not with task_kwargs['evader']")
+        if "pursuers" in task_kwargs:
+            raise ValueError(f"give the number of pursuers with pursuers= (1 to "
+                             f"{MAX_PURSUERS}), not with task_kwargs['pursuers']")
+        if self.pursuers > 1:
+            task_kwargs["pursuers"] = self.pursuers
         self.task_name = task
         self.action_form = action_form
         self.evader_shot = evader_shot
@@ -172,13 +278,15 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
                                                                  "evader": self._seat},
                                environment_kwargs=environment_kwargs)
         self.pursuer_policy = None if pursuer is None else self._make_pursuer()
-        self.possible_agents = [agent for agent, built_in in zip(AGENTS, (pursuer, evader))
-                                if built_in is None]
+        self.pursuer_agents = pursuer_agents(self.pursuers)
+        self.possible_agents = ([] if pursuer is not None else list(self.pursuer_agents)) \
+            + ([] if evader is not None else ["evader"])
         self.agents = []
         self._check_render_size()
         self._spaces()
         self._shooter = evaders.make("rule_based")
-        self._pursuer_noise = copy.deepcopy(self.game.task.observation_noise)
+        self._pursuer_noises = tuple(copy.deepcopy(self.game.task.observation_noise)
+                                     for _ in self.pursuer_agents)
         self._ball_noise = copy.deepcopy(self.game.task.observation_noise)
         self._rng = None
         self._timestep = None
@@ -202,11 +310,16 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
     def _spaces(self):
         task = self.game.task
         bounds = observation_bounds.by_kind(task, self.game.physics, self.game.control_timestep())
-        self._bounds = {"pursuer": observation_bounds.box(bounds, PURSUER_OBSERVATION_SIZES),
-                        "evader": observation_bounds.box(bounds, EVADER_OBSERVATION_SIZES)}
+        self._observation_sizes = {
+            agent: pursuer_observation_sizes(seat, self.pursuers)
+            for seat, agent in enumerate(self.pursuer_agents)}
+        self._observation_sizes["evader"] = evader_observation_sizes(self.pursuers)
+        self._bounds = {agent: observation_bounds.box(bounds, sizes)
+                        for agent, sizes in self._observation_sizes.items()}
         self._observation_spaces = {agent: spaces.Box(*self._bounds[agent], dtype=np.float64)
                                     for agent in self.possible_agents}
-        sizes = {"pursuer": 2, "evader": 3 if self.evader_shot == "action" else 2}
+        sizes = {agent: 2 for agent in self.pursuer_agents}
+        sizes["evader"] = 3 if self.evader_shot == "action" else 2
         self._action_spaces = {agent: spaces.Box(-1.0, 1.0, (sizes[agent],), dtype=np.float32)
                                for agent in self.possible_agents}
         # PettingZoo's customary dicts, the same objects as the methods give.
@@ -214,8 +327,9 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
         self.action_spaces = dict(self._action_spaces)
         robot = [bounds["pose"][i] + bounds["velocity"][i] for i in (0, 1)]
         self._state_bounds = tuple(
-            np.array(robot[i] * 2 + bounds["ball_position"][i] + bounds["ball_velocity"][i]
-                     + bounds["evader_has_ball"][i] + bounds["time"][i]) for i in (0, 1))
+            np.array(robot[i] * (self.pursuers + 1) + bounds["ball_position"][i]
+                     + bounds["ball_velocity"][i] + bounds["evader_has_ball"][i]
+                     + bounds["time"][i]) for i in (0, 1))
         self.state_space = spaces.Box(*self._state_bounds, dtype=np.float64)
 
     # Episode --------------------------------------------------------------------------------
@@ -240,17 +354,20 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
             self._seat.rebuild()
             if self.pursuer_policy is not None:
                 self.pursuer_policy = self._make_pursuer()
-        game_seed, pursuer_noise_seed, ball_noise_seed = (
-            int(s) for s in self._rng.integers(2**31 - 1, size=3))
+        # The game's seed, one per pursuer's noise, then the ball's: the 1-v-1's three draws.
+        game_seed, *pursuer_noise_seeds, ball_noise_seed = (
+            int(s) for s in self._rng.integers(2**31 - 1, size=2 + self.pursuers))
         self.game.task.seed(game_seed)
         self._timestep = self.game.reset()
         if self.pursuer_policy is not None and callable(getattr(self.pursuer_policy, "reset",
                                                                 None)):
             self.pursuer_policy.reset()
-        self._pursuer_noise.reset(pursuer_noise_seed)
+        for model, noise_seed in zip(self._pursuer_noises, pursuer_noise_seeds):
+            model.reset(noise_seed)
         self._ball_noise.reset(ball_noise_seed)
         state = self.game.task.state
-        self._pursuer_seen = intercept.Channel(np.array(state.pursuer[:3], dtype=float))
+        self._pursuers_seen = tuple(intercept.Channel(np.array(p[:3], dtype=float))
+                                    for p in state.pursuers)
         self._ball_seen = intercept.Channel(np.array([state.ball.x, state.ball.y, 0.0]))
         self.agents = list(self.possible_agents)
         observations = self._observations()
@@ -278,8 +395,10 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
         actions = {agent: self._check_action(agent, action) for agent, action in actions.items()}
         if "evader" in actions:
             self._seat.command = self._evader_command(actions["evader"])
-        if "pursuer" in actions:
-            wheels = self._pursuer_wheels(actions["pursuer"])
+        if self.pursuer_policy is None:
+            wheels = [self._pursuer_wheels(agent, actions[agent])
+                      for agent in self.pursuer_agents]
+            wheels = wheels[0] if self.pursuers == 1 else np.stack(wheels)
         else:
             wheels = np.asarray(self.pursuer_policy(self._timestep), dtype=float)
         self._timestep = timestep = self.game.step(wheels)
@@ -290,7 +409,7 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
         terminated = timestep.last() and outcome not in (None, "timeout")
         truncated = timestep.last() and not terminated
         agents = list(self.agents)
-        rewards = {agent: payoff if agent == "pursuer" else -payoff for agent in agents}
+        rewards = {agent: -payoff if agent == "evader" else payoff for agent in agents}
         observations = self._observations()
         terminations = dict.fromkeys(agents, bool(terminated))
         truncations = dict.fromkeys(agents, bool(truncated))
@@ -302,10 +421,11 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
         return observations, rewards, terminations, truncations, infos
 
     def state(self):
-        """The true state (STATE_SIZES, float64): P's and E's x, y, theta, v, omega; the ball's
-        x, y, vx, vy; evader_has_ball; time."""
+        """The true state (`state_sizes(pursuers)`, float64): each pursuer's (P's) and E's x,
+        y, theta, v, omega; the ball's x, y, vx, vy; evader_has_ball; time."""
         s = self.game.task.state
-        raw = np.array([*s.pursuer, *s.evader, *s.ball, float(s.evader_has_ball), s.time])
+        team = [entry for p in s.pursuers for entry in p]
+        raw = np.array([*team, *s.evader, *s.ball, float(s.evader_has_ball), s.time])
         return np.clip(raw, *self._state_bounds)
 
     # Rendering ------------------------------------------------------------------------------
@@ -335,6 +455,8 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
     # ----------------------------------------------------------------------------------------
 
     def _make_pursuer(self):
+        if self.pursuers > 1:
+            return pursuers.make_team(self.pursuer_policy_name, **self._pursuer_kwargs)
         return pursuers.make(self.pursuer_policy_name, **self._pursuer_kwargs)
 
     def _check_agent(self, agent):
@@ -373,8 +495,8 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
                              f"values outside are clipped); got {action!r}")
         return np.clip(array, -1.0, 1.0)
 
-    def _pursuer_wheels(self, action):
-        geometry = self.game.physics.geometry("pursuer")
+    def _pursuer_wheels(self, agent, action):
+        geometry = self.game.physics.geometry(agent)
         if self.action_form == "wheels":
             return action * geometry.max_wheel_speed_rad_s
         task = self.game.task
@@ -399,17 +521,22 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
     def _observations(self):
         state = self.game.task.state
         observations = {}
-        if "pursuer" in self.possible_agents:
-            seen = self._timestep.observation
-            flat = np.concatenate([np.ravel(seen[key]) for key in PURSUER_OBSERVATION_SIZES])
-            observations["pursuer"] = np.clip(flat, *self._bounds["pursuer"])
+        seen = self._timestep.observation
+        for agent in self.pursuer_agents:
+            if agent in self.possible_agents:
+                flat = np.concatenate([np.ravel(seen[key])
+                                       for key in self._observation_sizes[agent]])
+                observations[agent] = np.clip(flat, *self._bounds[agent])
         if "evader" in self.possible_agents:
-            p, e, b = state.pursuer, state.evader, state.ball
-            pursuer_fresh = self._pursuer_seen.receive(self._pursuer_noise((p.x, p.y, p.theta)))
+            e, b = state.evader, state.ball
+            team = []
+            for p, channel, model in zip(state.pursuers, self._pursuers_seen,
+                                         self._pursuer_noises):
+                fresh = channel.receive(model((p.x, p.y, p.theta)))
+                team += [*channel.z, float(fresh), float(channel.delay_cycles)]
             ball_fresh = self._ball_seen.receive(self._ball_noise((b.x, b.y, 0.0)))
             flat = np.array([
-                *e, *self._pursuer_seen.z, float(pursuer_fresh),
-                float(self._pursuer_seen.delay_cycles), *self._ball_seen.z[:2],
+                *e, *team, *self._ball_seen.z[:2],
                 float(ball_fresh), float(self._ball_seen.delay_cycles),
                 float(state.evader_has_ball), state.time])
             observations["evader"] = np.clip(flat, *self._bounds["evader"])

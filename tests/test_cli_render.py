@@ -5,25 +5,12 @@ import argparse
 
 import numpy as np
 import pytest
+from cli_calls import one_error_line, status
 
 from pursuit_mj import cli
 
 SHORT = ["render", "--task", "shot", "--angle", "0", "--pursuer", "pure_pursuit",
          "--width", "160", "--height", "120", "--fps", "10", "--no-progress"]
-
-
-def _status(argv):
-    """cli.main's exit status, an argparse error's included."""
-    try:
-        return cli.main(argv)
-    except SystemExit as exit_:
-        return exit_.code
-
-
-def _one_error_line(capsys):
-    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
-    assert len(err) == 1, err
-    return err[0]
 
 
 def _weights(path, speed_output):
@@ -83,8 +70,8 @@ def test_bad_evader_weights_are_one_line_naming_the_flag_before_the_game(
     (tmp_path / "junk.npz").write_text("not a zip")
     np.savez(tmp_path / "short.npz", b1=np.zeros(3))
     extra = [str(tmp_path / e) if e.endswith(".npz") else e for e in extra]
-    assert _status(SHORT + extra + ["--out", str(tmp_path / "x.mp4")]) == 2
-    line = _one_error_line(capsys)
+    assert status(SHORT + extra + ["--out", str(tmp_path / "x.mp4")]) == 2
+    line = one_error_line(capsys)
     assert line.startswith("pursuit-mj render: error: ")
     assert says.format(tmp=tmp_path) in line
 
@@ -143,8 +130,8 @@ def test_help_lists_the_cameras_and_both_render_and_bench_describe_themselves(ca
 
 
 def test_an_unknown_camera_is_one_line_naming_the_flag_and_the_cameras(tmp_path, capsys):
-    assert _status(SHORT + ["--camera", "drone", "--out", str(tmp_path / "x.mp4")]) == 2
-    line = _one_error_line(capsys)
+    assert status(SHORT + ["--camera", "drone", "--out", str(tmp_path / "x.mp4")]) == 2
+    line = one_error_line(capsys)
     assert "argument --camera: invalid choice: 'drone'" in line
     assert all(name in line for name in ("play", "overview", "broadcast"))
 
@@ -156,8 +143,8 @@ def test_an_unknown_camera_is_one_line_naming_the_flag_and_the_cameras(tmp_path,
 def test_a_video_in_a_missing_folder_is_refused_before_the_game(tmp_path, no_game, capsys, out,
                                                                  says):
     (tmp_path / "file.txt").write_text("")
-    assert _status(SHORT + ["--out", str(tmp_path / out)]) == 2
-    line = _one_error_line(capsys)
+    assert status(SHORT + ["--out", str(tmp_path / out)]) == 2
+    line = one_error_line(capsys)
     assert line.startswith(f"pursuit-mj render: error: --out '{tmp_path / out}': ")
     assert says.format(tmp=tmp_path) in line
     assert not (tmp_path / "no_such_dir").exists()
@@ -180,7 +167,7 @@ def test_a_random_game_says_the_start_it_drew(tmp_path, capsys):
 
 
 def test_an_angle_for_the_random_task_is_refused(tmp_path, no_game, capsys):
-    assert _status(["render", "--task", "random", "--angle", "0.5",
+    assert status(["render", "--task", "random", "--angle", "0.5",
                     "--out", str(tmp_path / "x.mp4")]) == 2
     assert "--angle is E's start angle of --task dribble and shot; --task random draws" in (
-        _one_error_line(capsys))
+        one_error_line(capsys))

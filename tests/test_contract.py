@@ -113,3 +113,19 @@ def test_the_evader_names_the_contract_lists_are_registered():
     assert {"rule_based", "potential_field", "stochastic", "learned"} <= set(evaders.NAMES)
     assert type(evaders.make("stochastic", preferences=[[1.0 / 11] * 11] * 108)) is type(
         evaders.make("stochastic_preference", preferences=[[1.0 / 11] * 11] * 108))
+
+
+def test_the_team_intercept_as_the_contract_writes_it():
+    from pursuit_mj import multiagent
+
+    env = suite.load("intercept", "dribble", task_kwargs={"pursuers": 2, "start_angle": 1.0})
+    assert env.physics.pose("pursuer_0") == pytest.approx((7.5, 2.5, np.pi))
+    assert env.physics.pose("pursuer_1") == pytest.approx((9.0, 2.5, np.pi))
+    assert len(env.physics.pose("evader")) == 3
+    team = pursuers.make_team("self_adaptive", legal=True)
+    pursuers.make_team("equal_preference", legal=True)
+    result = run_game(env, team)
+    assert result.outcome in ("capture", "goal", "ball_out", "ball_stopped", "timeout",
+                              "pursuer_foul", "evader_foul")
+    assert multiagent.parallel_env(pursuers=2).possible_agents == ["pursuer_0", "pursuer_1",
+                                                                   "evader"]

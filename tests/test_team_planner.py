@@ -382,3 +382,61 @@ def test_make_team_refuses_bad_names_settings_and_observations():
     del timestep.observation["pursuer_1_pose"]
     with pytest.raises(KeyError, match="pursuer_1_pose"):
         _exact_team("self_adaptive")(timestep)
+
+
+def _classic_timestep(poses, has_ball=True):
+    """The first of `_timesteps` with the pursuers placed at `poses` instead, each moving at
+    1.2 m/s by its velocity entry."""
+    timestep = _timesteps(1, has_ball=has_ball)[0]
+    for k, pose in enumerate(poses):
+        timestep.observation[f"pursuer_{k}_pose"] = np.array(pose, dtype=float)
+        timestep.observation[f"pursuer_{k}_velocity"] = np.array([1.2, 0.0])
+    return timestep
+
+
+def test_the_classic_team_steers_p0_at_the_intercept_point_and_p1_at_the_shooting_line():
+    from exact_views import exact_ball_filter, exact_filter
+
+    from pursuit_mj import pursuers
+    # E at (5, 2.5) heading 0.2 dribbles toward the goal; P0 faces +y with E on its left; P1
+    # stands on the shooting line below the guard point (9, 2.5), facing it.
+    poses = ((7.0, 2.6, 0.5 * math.pi), (9.0, 2.0, 0.5 * math.pi))
+    wheels = _exact_team("classic")(_classic_timestep(poses))
+    assert wheels.shape == (2, 2)
+    assert wheels[0, 1] > wheels[0, 0] + 1.0            # P0 turns left, toward E's front
+    assert wheels[1, 0] == pytest.approx(wheels[1, 1], abs=1e-9)   # P1: the guard dead ahead
+    # P0's wheels are the solo pure pursuit's, in P0's place.
+    solo = pursuers.make("pure_pursuit", evader_filter=exact_filter, ball_filter=exact_ball_filter)
+    timestep = _classic_timestep(poses)
+    observation = {**timestep.observation, "pursuer_pose": timestep.observation["pursuer_0_pose"],
+                   "pursuer_velocity": timestep.observation["pursuer_0_velocity"]}
+    np.testing.assert_allclose(wheels[0], solo(timestep._replace(observation=observation)))
+    # Swapped places, each still steers at its own target: P1 now turns toward the guard.
+    swapped = _exact_team("classic")(_classic_timestep(poses[::-1]))
+    assert swapped[0, 1] > swapped[0, 0] + 1.0          # E lies to P0's left
+    assert swapped[1, 0] > swapped[1, 1] + 1.0          # the guard point lies to P1's right
+
+
+def test_the_classic_guard_point_lies_on_the_segment_from_the_ball_to_the_goal():
+    from pursuit_mj.pursuers import classic, observer
+
+    classic_team = _exact_team("classic")
+
+    def guard(has_ball, evader_xy, ball_xy):
+        view = observer.View(np.array([*evader_xy, 0.0, 1.5, 0.0]),
+                             np.array([*ball_xy, 3.0, 0.0]), None, 0, has_ball)
+        return classic_team.targets(view)[1]
+
+    assert guard(False, (1.0, 1.0), (6.0, 2.5)) == ((9.0, 2.5), (0.0, 0.0))   # the ball's line
+    assert guard(True, (7.0, 6.5), (0.0, 0.0))[0] == pytest.approx((9.4, 3.3))  # E's, 1 m out
+    assert guard(False, (1.0, 1.0), (9.6, 2.5))[0] == pytest.approx((9.8, 2.5))  # half way
+    assert classic_team.guard_m == classic.DEFAULT_GUARD_M
+
+
+def test_make_team_builds_the_classic_team_and_refuses_a_bad_guard():
+    from pursuit_mj import pursuers
+
+    assert "classic" in pursuers.TEAM_NAMES
+    assert pursuers.make_team("classic").name == "team_classic"
+    with pytest.raises(ValueError, match="guard_m"):
+        pursuers.make_team("classic", guard_m=-1.0)

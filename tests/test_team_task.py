@@ -84,5 +84,11 @@ def test_bad_team_arguments_are_refused_by_name(kwargs, says):
 
 def test_a_team_planner_refuses_a_solo_task():
     env = suite.load("intercept", "dribble", task_kwargs={"random": 0})
-    with pytest.raises(KeyError, match="pursuer_0_pose"):
+    with pytest.raises(KeyError, match="pursuer_0_pose.*task_kwargs=.'pursuers': 2"):
         pursuers.make_team("self_adaptive", legal=True)(env.reset())
+
+
+def test_a_lone_pursuer_refuses_a_team_task_and_says_so():
+    env = _team()
+    with pytest.raises(KeyError, match="team task's observation.*make_team"):
+        pursuers.make("self_adaptive", legal=True)(env.reset())

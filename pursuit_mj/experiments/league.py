@@ -24,6 +24,15 @@ game, as in Table 1 (and an evader object, so that the switcher switches part-wa
 Every cell of a start plays the same seeds, whatever its pursuer or evader (common random
 numbers), so pursuers are compared on the same games.
 
+The team league (`team`: `pursuit-mj league --team`) plays the teams of two pursuers
+(`pursuers.make_team`, names from `pursuers.TEAM_NAMES`; by default all four, as the team
+Table 1 plays them) against the same evaders in the team task (two pursuers against one evader),
+with the same starts, chains and seeds; `team_table1.TeamGames` plays its games, a team's cells
+named as the team Table 1 names them (`team_table1.cell_name`), so that a team league is another
+study than the solo one. The teams play their legal form only, at Table 1's horizon. The learned
+evader plays its 1-v-1 weights and sees P0. Its report reads as the solo one's, with E's fouls
+and the team's own fouls split by the pursuer they concern (P0 / P1).
+
 The report in OUT (each file written atomically):
 - league.md: per start set and pursuer x evader, P's wins, win rate with the Wilson 95 %
   interval, its interceptions (capture, ball out, ball stopped) and E's fouls, the interception
@@ -44,7 +53,7 @@ import pathlib
 import numpy as np
 
 from pursuit_mj import atomic
-from pursuit_mj.experiments import protocol
+from pursuit_mj.experiments import protocol, team_table1
 from pursuit_mj.experiments.study import keywords, outcomes, schema
 from pursuit_mj.experiments.study import report as study_report
 from pursuit_mj.experiments.study.grid import Study
@@ -60,6 +69,9 @@ LEARNED = "learned"
 CELL_FIGURES = ("games", "ok", "failed", "wins", "win_rate", "win_low", "win_high",
                 "interceptions", "interception_rate", "interception_low", "interception_high",
                 "evader_fouls", "outcomes")
+# A team league's outcomes split by the pursuer they concern (P0 / P1): E's fouls, the team's
+# own fouls (lost) and the captures.
+BY_PURSUER = ("evader_foul", "pursuer_foul", "capture")
 # The rate tables of league.md: (the cells' figure, its low and high bounds, the table's text).
 RATE_TABLES = (("win_rate", "win_low", "win_high",
                 "P's win rate over finished games with the Wilson 95 % interval:"),
@@ -76,9 +88,11 @@ class LeagueConfig:
     default), "estimated" or "constant" (docs/scenario.md, The legal pursuer);
     contact: the task's contact rule (None: the task's default, foul); evader_weights: the
     learned evader's weights file (None: the shipped weights), its SHA-256 then
-    evader_weights_sha256."""
+    evader_weights_sha256; team: the team league (the module's text): pursuers are then team
+    names (None: all of TEAM_NAMES; solo, None: protocol.PAIRED), and legal, legal_prediction,
+    evader_speed and horizon keep their defaults (the teams' own form)."""
 
-    pursuers: tuple = protocol.PAIRED
+    pursuers: tuple = None
     evaders: tuple = (protocol.EVADER, LEARNED)
     games: int = scenario.TABLE1_GAMES
     angles: tuple = scenario.TABLE1_START_ANGLES_RAD
@@ -90,6 +104,7 @@ class LeagueConfig:
     seed: int = 0
     horizon: int = protocol.HORIZON
     evader_weights: str = None
+    team: bool = False
     evader_weights_sha256: str = dataclasses.field(init=False, default=None)
     # The learned evader's keyword arguments from evader_weights: its parameters themselves, so
     # that they decide the cells (and reach a Ray worker without the file).
@@ -99,10 +114,23 @@ class LeagueConfig:
         from pursuit_mj import evaders, pursuers
         from pursuit_mj.game import referee
 
+        if not isinstance(self.team, bool):
+            raise ValueError(f"team must be True or False, got {self.team!r}")
+        if self.pursuers is None:
+            object.__setattr__(self, "pursuers",
+                               pursuers.TEAM_NAMES if self.team else protocol.PAIRED)
         object.__setattr__(self, "pursuers", tuple(self.pursuers))
         object.__setattr__(self, "evaders", tuple(self.evaders))
         object.__setattr__(self, "angles", tuple(float(a) for a in self.angles))
-        for what, names, allowed in (("--pursuers", self.pursuers, pursuers.NAMES),
+        if self.team:
+            for name, default in (("legal", protocol.LEGAL), ("legal_prediction", "brake"),
+                                  ("evader_speed", None), ("horizon", protocol.HORIZON)):
+                if getattr(self, name) != default:
+                    raise ValueError(f"--{name.replace('_', '-')} is the solo league's; the "
+                                     "team league plays the teams' own legal form at k = "
+                                     f"{protocol.HORIZON}")
+        playable = pursuers.TEAM_NAMES if self.team else pursuers.NAMES
+        for what, names, allowed in (("--pursuers", self.pursuers, playable),
                                      ("--evaders", self.evaders, evaders.PLAYABLE_BY_NAME)):
             if not names:
                 raise ValueError(f"{what} must name at least one")
@@ -156,20 +184,27 @@ class LeagueConfig:
     def _pursuer_kwargs(self):
         from pursuit_mj import pursuers
 
-        if not self.legal:
+        if not self.legal or self.team:
             return ()
         legal = protocol.LEGAL_KWARGS + ((("legal_prediction", self.legal_prediction),)
                                       if self.legal_prediction != "brake" else ()) + (
             (("evader_speed", self.evader_speed),) if self.evader_speed is not None else ())
         return tuple((name, legal) for name in self.pursuers if name in pursuers.PREDICTIVE)
 
+    def cell_name(self, pursuer):
+        """The studies' pursuer name of `pursuer` (a team's as the team Table 1 names it)."""
+        return team_table1.cell_name(pursuer) if self.team else pursuer
+
     def studies(self):
         """{start set: the study that plays it} (a start set without starts is left out)."""
+        team = "team-" if self.team else ""
         common = dict(
-            description="A league: every pursuer against every evader.", seed=self.seed,
+            description=("A team league: every team against every evader." if self.team else
+                         "A league: every pursuer against every evader."), seed=self.seed,
             games_per_chain=self.games, time_limit_s=scenario.TIME_LIMIT_S,
             noise_stages=protocol.NOISE, vary=(), levels=(0.0,), filter_assumes="actual",
-            filters=(schema.DEFAULT_FILTER,), pursuers=self.pursuers,
+            filters=(schema.DEFAULT_FILTER,),
+            pursuers=tuple(self.cell_name(p) for p in self.pursuers),
             horizons=(self.horizon,), identification=True, filter_measures=False,
             task_kwargs=(("contact", self.contact),) if self.contact else (),
             pursuer_kwargs=self._pursuer_kwargs(), evaders=self.evaders,
@@ -177,11 +212,11 @@ class LeagueConfig:
         studies = {}
         if self.angles:
             studies["table1_starts"] = Study(
-                path="league", name="league-table1-starts", task=scenario.TABLE1_TASK,
+                path="league", name=f"league-{team}table1-starts", task=scenario.TABLE1_TASK,
                 start_angles=self.angles, chains_per_cell=1, seeding="angle_index", **common)
         if self.random_chains:
             studies["held_out"] = Study(
-                path="league", name="league-held-out", task=scenario.RANDOM_TASK,
+                path="league", name=f"league-{team}held-out", task=scenario.RANDOM_TASK,
                 start_angles=(), chains_per_cell=self.random_chains, seeding="held_out",
                 **common)
         return studies
@@ -197,6 +232,8 @@ class LeagueConfig:
                for key, value in dataclasses.asdict(self).items() if key != "_learned_kwargs"}
         if self.evader_weights is None:
             del out["evader_weights"], out["evader_weights_sha256"]
+        if not self.team:
+            del out["team"]
         return out
 
 
@@ -221,7 +258,7 @@ def run(config, out, workers=None, backend="local", address=None, force=False, p
         games=None):
     """Plays what OUT's databases lack of the league and writes its report; gives a
     StudyRun of both start sets (summary: summary.json's figures). games: what plays a unit (the
-    study runner's real game by default)."""
+    study runner's real game by default; for a team league `team_table1.TeamGames`)."""
     import time
 
     from pursuit_mj.experiments.study import backends, command
@@ -233,6 +270,8 @@ def run(config, out, workers=None, backend="local", address=None, force=False, p
     workers = command._check_workers(workers)
     if backend not in command.BACKENDS:
         raise ValueError(f"--backend {backend!r}: choose one of {', '.join(command.BACKENDS)}")
+    if games is None and config.team:
+        games = team_table1.TeamGames()
     # One pool for both start sets, started when the first game is to be played.
     runner = backends.make(backend, workers, address=address, games=games)
     try:
@@ -265,9 +304,17 @@ class _Lazy:
 
 
 def _rows_report(study, store, out):
-    """The study runner's report hook: the stored rows, for the league's own report."""
+    """The study runner's report hook: the stored rows, for the league's own report, each with
+    "concerns": the pursuer its foul or capture concerns in a team game ('' where none, and in
+    the 1-v-1 game)."""
     del study, out
     stored = store.rows()
+    concerns = {}
+    for r in stored:
+        key = (r["cell_id"], r["chain"])
+        if key not in concerns:
+            concerns[key] = store.concerns(*key)
+        r["concerns"] = concerns[key].get(r["game"], "")
     return {"rows": stored, "failed": [r for r in stored if r["status"] != "ok"]}
 
 
@@ -306,25 +353,39 @@ def paired_difference(first_rows, second_rows, confidence=0.95):
             "games_second_only": sum(v["second"] and not v["first"] for v in both)}
 
 
+def by_pursuer(rows, team_size=team_table1.TEAM_SIZE):
+    """{outcome: [games of that outcome concerning P0, P1, ...]} for each of BY_PURSUER over the
+    finished team games `rows` (their "concerns": "pursuer_<k>")."""
+    return {outcome: [sum(r["status"] == "ok" and r["outcome"] == outcome
+                          and r.get("concerns") == f"pursuer_{k}" for r in rows)
+                      for k in range(team_size)] for outcome in BY_PURSUER}
+
+
 def summarise(config, rows_by_starts):
-    """The league's figures from {start set: (study, rows)}: a JSON-able dict."""
+    """The league's figures from {start set: (study, rows)}: a JSON-able dict (a team league's
+    cells also "by_pursuer", `by_pursuer`)."""
     summary = {"league": config.to_dict(), "starts": {}}
     for starts, (study, rows) in rows_by_starts.items():
+        names = {config.cell_name(p): p for p in config.pursuers}
         cells = []
         for pursuer in config.pursuers:
             for evader in config.evaders:
-                group = [r for r in rows if r["pursuer"] == pursuer and r["evader"] == evader]
+                group = [r for r in rows if r["pursuer"] == config.cell_name(pursuer)
+                         and r["evader"] == evader]
                 figures = study_report.aggregate(group)
                 cells.append({"pursuer": pursuer, "evader": evader,
                               **{k: figures[k] for k in CELL_FIGURES}})
+                if config.team:
+                    cells[-1]["by_pursuer"] = by_pursuer(group)
         paired = {}
         if all(name in config.pursuers for name in protocol.PAIRED):
             for evader in config.evaders:
-                first, second = ([r for r in rows if r["pursuer"] == name
+                first, second = ([r for r in rows if r["pursuer"] == config.cell_name(name)
                                   and r["evader"] == evader] for name in protocol.PAIRED)
                 paired[evader] = paired_difference(first, second)
-        failed = [{k: r[k] for k in ("pursuer", "evader", "start_angle_rad", "chain", "game",
-                                     "seed", "error")} for r in rows if r["status"] != "ok"]
+        failed = [{k: names.get(r[k], r[k]) if k == "pursuer" else r[k]
+                   for k in ("pursuer", "evader", "start_angle_rad", "chain", "game", "seed",
+                             "error")} for r in rows if r["status"] != "ok"]
         summary["starts"][starts] = {"task": study.task, "chains_per_cell": len(
             study.start_angles) if study.task != scenario.RANDOM_TASK else study.chains_per_cell,
             "games_per_chain": study.games_per_chain, "cells": cells, "paired": paired,
@@ -345,7 +406,8 @@ def _rate_table(config, cells, value, low, high, text):
     """[line]: `text` and the pursuers x evaders table of the cells' `value` with its interval
     [`low`, `high`]."""
     by = {(c["pursuer"], c["evader"]): c for c in cells}
-    lines = [text, "", "| pursuer | " + " | ".join(config.evaders) + " |",
+    who = "team" if config.team else "pursuer"
+    lines = [text, "", f"| {who} | " + " | ".join(config.evaders) + " |",
              "|---|" + "---|" * len(config.evaders)]
     for pursuer in config.pursuers:
         lines.append(f"| {pursuer} | " + " | ".join(
@@ -354,19 +416,31 @@ def _rate_table(config, cells, value, low, high, text):
     return lines
 
 
+def _split(counts):
+    """A team cell's count split by pursuer: "3 (2 / 1)"."""
+    return f"{sum(counts)} ({' / '.join(map(str, counts))})"
+
+
 def markdown(config, summary):
     """league.md's text."""
     pursuers_text = ", ".join(config.pursuers)
     form = "the predictive ones in their legal form" if config.legal else "the paper's form"
-    lines = ["# League", "",
-             f"- pursuers {pursuers_text} ({form}, k = {config.horizon}); evaders "
-             f"{', '.join(config.evaders)}"]
+    if config.team:
+        lines = ["# Team league", "",
+                 f"- teams of two pursuers (P0, P1) {pursuers_text} (their legal form, k = "
+                 f"{config.horizon}) in the team task, against one evader; evaders "
+                 f"{', '.join(config.evaders)}"]
+    else:
+        lines = ["# League", "",
+                 f"- pursuers {pursuers_text} ({form}, k = {config.horizon}); evaders "
+                 f"{', '.join(config.evaders)}"]
     if LEARNED in config.evaders:
         lines.append(f"- the {LEARNED} evader's weights: " + (
             f"{config.evader_weights} (SHA-256 {config.evader_weights_sha256})"
-            if config.evader_weights is not None else "the shipped ones"))
-    lines += [f"- chains of {config.games} games (one pursuer and one evader object a chain: "
-              "what P learns carries on); contact rule "
+            if config.evader_weights is not None else "the shipped ones")
+            + ("; trained in the 1-v-1 game, it sees P0" if config.team else ""))
+    lines += [f"- chains of {config.games} games (one {'team' if config.team else 'pursuer'} "
+              "and one evader object a chain: what P learns carries on); contact rule "
               f"{config.contact or 'the task default (foul)'}; seed {config.seed}", ""]
     for starts, part in summary["starts"].items():
         where = (f"the `dribble` task at Table 1's {len(config.angles)} start angles, one chain "
@@ -376,21 +450,32 @@ def markdown(config, summary):
         lines += [f"## {STARTS_TITLES[starts]}", "", f"{where}.", ""]
         for table in RATE_TABLES:
             lines += _rate_table(config, part["cells"], *table) + [""]
-        lines += ["| pursuer | evader | games | P's wins | interceptions | E's fouls | "
-                  "win rate [95 % Wilson] | outcomes |", "|---|---|---|---|---|---|---|---|"]
+        if config.team:
+            lines += ["The team's wins, E's fouls and the team's own fouls (lost) split by the "
+                      "pursuer they concern (P0 / P1):", "",
+                      "| team | evader | games | P's wins | interceptions | E's fouls (P0 / P1) "
+                      "| own fouls (P0 / P1) | win rate [95 % Wilson] | outcomes |",
+                      "|---|---|---|---|---|---|---|---|---|"]
+        else:
+            lines += ["| pursuer | evader | games | P's wins | interceptions | E's fouls | "
+                      "win rate [95 % Wilson] | outcomes |", "|---|---|---|---|---|---|---|---|"]
         for c in part["cells"]:
             counts = " ".join(f"{n}{outcomes.letter(o)}" for o, n in
                               ((o, c["outcomes"][o]) for o in outcomes.order(c["outcomes"])))
             games = f"{c['ok']} (+{c['failed']} failed)" if c["failed"] else f"{c['ok']}"
+            fouls = (f"{_split(c['by_pursuer']['evader_foul'])} | "
+                     f"{_split(c['by_pursuer']['pursuer_foul'])}" if config.team
+                     else f"{c['evader_fouls']}")
             lines.append(f"| {c['pursuer']} | {c['evader']} | {games} | {c['wins']} | "
-                         f"{c['interceptions']} | {c['evader_fouls']} | "
+                         f"{c['interceptions']} | {fouls} | "
                          f"{_rate(c['win_rate'], c['win_low'], c['win_high'])} | {counts} |")
         if part["paired"]:
-            lines += ["", "Learning's worth: P's win rate of self_adaptive minus that of "
-                      "equal_preference on the same seeds, mean over chains with a 95 % paired "
-                      "t interval over the chains (the independent units: a chain's games share "
-                      "one learning pursuer; none where every chain differs alike); the games "
-                      "one of them won and the other lost beside it.", "",
+            of = " team" if config.team else ""
+            lines += ["", f"Learning's worth: P's win rate of self_adaptive{of} minus that of "
+                      f"equal_preference{of} on the same seeds, mean over chains with a 95 % "
+                      "paired t interval over the chains (the independent units: a chain's games "
+                      "share one learning pursuer; none where every chain differs alike); the "
+                      "games one of them won and the other lost beside it.", "",
                       "| evader | chains | self_adaptive - equal_preference [95 %] | "
                       "won by self_adaptive only | won by equal_preference only |",
                       "|---|---|---|---|---|"]
@@ -438,9 +523,10 @@ def plot(config, summary, file):
         games = part["games_per_chain"]
         ax.set_title(f"{STARTS_TITLES[starts]} ({games} game{'s' * (games != 1)} x "
                      f"{part['chains_per_cell']} {chains} a cell)", fontsize=9)
-    axes[0][0].set_ylabel("pursuer")
+    axes[0][0].set_ylabel("team" if config.team else "pursuer")
     fig.colorbar(image, ax=axes[0].tolist(), label="P's win rate", shrink=0.9)
-    fig.suptitle("League: P's win rate, Wilson 95 % interval", fontsize=10)
+    fig.suptitle(f"{'Team league' if config.team else 'League'}: P's win rate, Wilson 95 % "
+                 "interval", fontsize=10)
     fig.savefig(file, format="png", dpi=110)
     plt.close(fig)
 

@@ -128,6 +128,37 @@ def draw_game(ax, trajectory, every=3, label_suffix="", style=0, zone=None, star
                                 label=f"ball at the end{label_suffix}"))
 
 
+# A team game's pursuers: P0 and P1 in the first style's shape, told apart by colour.
+_TEAM_PURSUERS = (("+", "tab:purple", 8), ("x", "tab:orange", 6.5))
+
+
+def draw_team_game(ax, trajectory, every=3, zone=None):
+    """A team game (`pursuer_poses` (T, n, 3)): each pursuer's path and footprints (P0 '+',
+    P1 'x', ...), E's path as 'o', the ball's, E's capture zone at the last row and every
+    robot's footprints at the start (dotted) and at the last row, with the ball there."""
+    poses = np.asarray(trajectory["pursuer_poses"])
+    e = np.asarray(trajectory["evader_pose"])
+    ball = np.asarray(trajectory["ball"])
+    e_marker, e_colour, e_size = _GAME_STYLES[0]["e"]
+    for k in range(poses.shape[1]):
+        marker, colour, size = _TEAM_PURSUERS[k % len(_TEAM_PURSUERS)]
+        ax.plot(poses[::every, k, 0], poses[::every, k, 1], marker, color=colour, ms=size,
+                label=f"P{k}")
+        _draw_robot(ax, "pursuer", poses[0, k], colour, ":", 0.0, "_start", 3)
+        _draw_robot(ax, "pursuer", poses[-1, k], colour, "-", 0.35, f"P{k} at the end", 4)
+    ax.plot(e[::every, 0], e[::every, 1], e_marker, color=e_colour, ms=e_size, mfc="none",
+            label="E")
+    ax.plot(ball[:, 0], ball[:, 1], "-", color="0.2", lw=0.6, label="ball")
+    corners = _end_zone(trajectory, capture_zone.default() if zone is None else zone)
+    corners = np.vstack([corners, corners[:1]])
+    ax.plot(corners[:, 0], corners[:, 1], "-", color="tab:red", lw=0.8,
+            label="capture zone (end)")
+    _draw_robot(ax, "evader", e[0], e_colour, ":", 0.0, "_start", 3)
+    _draw_robot(ax, "evader", e[-1], e_colour, "-", 0.35, "E at the end", 4)
+    ax.add_patch(patches.Circle(ball[-1, :2], ball_radius_m(), facecolor=BALL_COLOUR,
+                                edgecolor="k", lw=0.6, zorder=6, label="ball at the end"))
+
+
 def _start_handle():
     """A legend entry for the start's dotted footprints."""
     return patches.Patch(facecolor="none", edgecolor="0.3", ls=":", lw=0.8, label="start")
@@ -136,10 +167,14 @@ def _start_handle():
 def plot_game(trajectory, path, title=""):
     """One game on the field, in the manner of the paper's Fig. 3, to `path` (PNG): the paths,
     the start, and the end (the footprints and the ball at the last row; a caption below says
-    when that was and whether the bodies touched)."""
+    when that was and whether the bodies touched). A team game's trajectory (with
+    `pursuer_poses`) draws every pursuer (`draw_team_game`)."""
     fig, ax = plt.subplots(figsize=(9, 4), layout="constrained")
     draw_field(ax)
-    draw_game(ax, trajectory)
+    if "pursuer_poses" in trajectory:
+        draw_team_game(ax, trajectory)
+    else:
+        draw_game(ax, trajectory)
     ax.set_title(title, fontsize=9)
     handles, _ = ax.get_legend_handles_labels()
     ax.legend(handles=handles + [_start_handle()], loc="center left", bbox_to_anchor=(1.01, 0.5),
@@ -159,8 +194,11 @@ def end_text(trajectory):
     contact = trajectory.get("contact")
     if contact is not None and len(np.ravel(contact)):
         touching = bool(np.ravel(contact)[-1])
-        text += ("; P's and E's bodies touch at the game's end" if touching else
-                 "; P's and E's bodies apart at the game's end")
+        # A team game names no pursuer here: any one of them may be the one touching E.
+        touch, apart = (("a pursuer's and E's bodies", "the pursuers' and E's bodies")
+                        if "pursuer_poses" in trajectory else ("P's and E's bodies",) * 2)
+        text += (f"; {touch} touch at the game's end" if touching else
+                 f"; {apart} apart at the game's end")
     return text
 
 

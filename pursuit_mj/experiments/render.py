@@ -1,15 +1,17 @@
 """One game rendered headless to a video (MP4 through imageio's bundled ffmpeg, or GIF).
 
 Frames are taken between control cycles at the video's frame rate (a physics-step observer), from
-the `play` camera (computed here: it looks straight down and follows P, E and the ball, framing
-them with a margin, so that the robots are large enough to read) or any camera of the scene
-(`overview`: the whole field from above; `broadcast`: from the side). Each frame carries a
+the `play` camera (computed here: it looks straight down and follows every robot and the ball,
+framing them with a margin, so that the robots are large enough to read) or any camera of the
+scene (`overview`: the whole field from above; `broadcast`: from the side). Each frame carries a
 caption band along its top, in matplotlib's bundled DejaVu Sans: the players in their marker
 colours (read from the scene's materials) with the CLI's names, E's start heading as read from
 the game after its reset (the `random` task draws it), the game time and, at the end, the
-outcome in plain words (`outcome_words`, which the path plots use too). The ball is ringed
-wherever it projects, so that it stays visible under a robot. Files are written under a
-temporary name and renamed when complete.
+outcome in plain words (`outcome_words`, which the path plots use too). A team game's caption
+names each pursuer (P0, P1, ...) in its own shade of P's colour and the team, and its outcome
+says which pursuer captured or was in the foul's contact. The ball is ringed wherever it
+projects, so that it stays visible under a robot. Files are written under a temporary name and
+renamed when complete.
 """
 
 import dataclasses
@@ -117,12 +119,43 @@ def check_video(fmt, width, height, fps):
     return warnings
 
 
+def robot_names(physics):
+    """The robots of `physics`: its pursuers (the 1-v-1's 'pursuer', a team's 'pursuer_0', ...)
+    in order, then 'evader'."""
+    return tuple(getattr(physics, "robot_names", None) or (name for name, _ in _PLAYERS))
+
+
 def player_colours(physics):
-    """{'pursuer': (r, g, b), 'evader': (r, g, b)}: the robots' marker colours, 0-255, read from
-    the scene's materials."""
+    """{robot: (r, g, b)} for every robot of `physics` ({'pursuer': ..., 'evader': ...} in the
+    1-v-1, {'pursuer_0': ..., 'pursuer_1': ..., 'evader': ...} in a team game): the robots'
+    marker colours, 0-255, read from the scene's materials."""
     rgba = physics.named.model.mat_rgba
     return {name: tuple(int(round(255 * c)) for c in rgba[f"{name}_marker"][:3])
-            for name, _ in _PLAYERS}
+            for name in robot_names(physics)}
+
+
+def robot_label(name):
+    """The caption's letter for robot `name`: 'P' (the 1-v-1's pursuer), 'P0', 'P1', ... (a
+    team's pursuer_0, pursuer_1, ...) or 'E'."""
+    if name in dict(_PLAYERS):
+        return dict(_PLAYERS)[name]
+    prefix, _, index = name.rpartition("_")
+    if prefix != "pursuer" or not index.isdigit():
+        raise ValueError(f"robot_label: name must be 'pursuer', 'pursuer_<k>' or 'evader', got "
+                         f"{name!r}")
+    return f"P{index}"
+
+
+def deciding_pursuer(referee, outcome):
+    """The pursuer (a robot name) that decided `outcome` by the `referee`'s judgement: the one
+    that captured, or the one in the called foul's contact with E; None for another outcome or
+    no referee."""
+    if referee is None:
+        return None
+    if outcome == "capture":
+        return getattr(referee, "captured_by", None)
+    call = getattr(referee, "call", None)
+    return call.pursuer if call is not None and call.outcome == outcome else None
 
 
 def winner(outcome):
@@ -135,18 +168,28 @@ def winner(outcome):
     return "evader" if outcome in referee.EVADER_WINS else None
 
 
-def outcome_words(outcome):
+def outcome_words(outcome, by=None):
     """The outcome in plain words: 'capture', 'ball out', "E's foul", 'goal', ... (an unknown
-    name with its underscores as spaces)."""
+    name with its underscores as spaces); with `by` (the team's pursuer that captured or was in
+    the foul's contact, e.g. 'pursuer_1') 'capture by P1', "P1's foul" or "E's foul on P1"."""
+    if by is not None:
+        who = robot_label(by)
+        if outcome == "capture":
+            return f"capture by {who}"
+        if outcome == "pursuer_foul":
+            return f"{who}'s foul"
+        if outcome == "evader_foul":
+            return f"E's foul on {who}"
     return OUTCOME_WORDS.get(outcome, str(outcome).replace("_", " "))
 
 
-def outcome_text(outcome):
+def outcome_text(outcome, by=None, team=False):
     """'capture: P wins', "E's foul: P wins", 'goal: E wins', 'timeout: no winner', ... for an
-    outcome of the intercept task."""
+    outcome of the intercept task; a `team` game's (`by` as `outcome_words`'s) 'capture by P1:
+    pursuers win', "P0's foul: E wins", 'goal: E wins', ..."""
     side = winner(outcome)
-    return f"{outcome_words(outcome)}: " + (f"{dict(_PLAYERS)[side]} wins" if side else
-                                            "no winner")
+    wins = {"pursuer": "pursuers win" if team else "P wins", "evader": "E wins"}
+    return f"{outcome_words(outcome, by)}: " + (wins[side] if side else "no winner")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -161,6 +204,13 @@ class Caption:
     angle_rad: float | None = None
     start_label: str = "start angle"
     rules: str = ""
+
+    @classmethod
+    def of_team(cls, team, evader, task, weights=None, contact=None):
+        """The caption of a team game as the CLI names it: the `team` (one of
+        pursuers.TEAM_NAMES, e.g. 'self_adaptive team'), the rest as `of_game`'s."""
+        game = cls.of_game("", evader, task, weights=weights, contact=contact)
+        return dataclasses.replace(game, pursuer=f"{team} team")
 
     @classmethod
     def of_game(cls, pursuer, evader, task, legal=False, horizon=1, weights=None,
@@ -200,20 +250,33 @@ def _line_px(height):
 
 
 class CaptionPainter:
-    """Draws the two-line caption band on frames: the players, then angle, time and outcome."""
+    """Draws the two-line caption band on frames: the players, then angle, time and outcome.
+    In a team game the first line names each pursuer in its own colour, then the team (the
+    caption's `pursuer`), then E."""
 
     def __init__(self, physics, caption=None):
         self.caption = caption or Caption()
         self.colours = player_colours(physics)
+        self.pursuers = tuple(name for name in self.colours if name != "evader")
+        self.team = len(self.pursuers) > 1
 
-    def line_segments(self, time_s, outcome=None):
-        """The caption's two lines, each a list of (text, rgb, bold) segments."""
+    def line_segments(self, time_s, outcome=None, by=None):
+        """The caption's two lines, each a list of (text, rgb, bold) segments; `by` names the
+        team's pursuer that decided the `outcome` (`deciding_pursuer`)."""
         caption, white = self.caption, (255, 255, 255)
-        names = {"pursuer": caption.pursuer, "evader": caption.evader}
         first = []
-        for name, letter in _PLAYERS:
-            label = f"\u25cf {letter}" + (f" {names[name]}" if names[name] else "")
-            first += [(label, self.colours[name], True), ("   ", white, False)]
+        if self.team:
+            for name in self.pursuers:
+                first += [(f"\u25cf {robot_label(name)}", self.colours[name], True),
+                          ("  ", white, False)]
+            if caption.pursuer:
+                first[-1] = (f" {caption.pursuer}", white, True)
+            first.append(("   ", white, False))
+        else:
+            label = "\u25cf P" + (f" {caption.pursuer}" if caption.pursuer else "")
+            first += [(label, self.colours["pursuer"], True), ("   ", white, False)]
+        label = "\u25cf E" + (f" {caption.evader}" if caption.evader else "")
+        first += [(label, self.colours["evader"], True), ("   ", white, False)]
         second = []
         if caption.angle_rad is not None:
             second.append((f"{caption.start_label} {caption.angle_rad:.2f} rad   ", white,
@@ -223,11 +286,14 @@ class CaptionPainter:
         second.append((f"t = {time_s:4.1f} s", white, False))
         if outcome is not None:
             side = winner(outcome)
+            if side == "pursuer":           # a team's: the pursuer that decided it, else P0's
+                side = by if by in self.pursuers else self.pursuers[0]
             second += [("   ", white, False),
-                       (outcome_text(outcome), self.colours[side] if side else white, True)]
+                       (outcome_text(outcome, by if self.team else None, self.team),
+                        self.colours[side] if side else white, True)]
         return first[:-1], second
 
-    def __call__(self, pixels, time_s, outcome=None):
+    def __call__(self, pixels, time_s, outcome=None, by=None):
         """`pixels` (H x W x 3 uint8) with the caption band drawn along its top."""
         from PIL import Image, ImageDraw
 
@@ -235,7 +301,7 @@ class CaptionPainter:
         draw = ImageDraw.Draw(image)
         line = _line_px(image.height)
         draw.rectangle((0, 0, image.width, caption_height(image.height) - 1), fill=(0, 0, 0))
-        for row, segments in enumerate(self.line_segments(time_s, outcome)):
+        for row, segments in enumerate(self.line_segments(time_s, outcome, by)):
             size = self._fitting_size(draw, segments, line, image.width - 8)
             x, y = 4, 3 + row * line + (line - size) // 2
             for text, colour, bold in segments:
@@ -288,19 +354,20 @@ def draw_ball_ring(pixels, centre_px, radius_px):
 
 
 def play_points(physics):
-    """The ground positions (x, y m) the play camera frames: P's and E's centres and the
-    ball's, one row each."""
-    return np.array([physics.pose("pursuer")[:2], physics.pose("evader")[:2],
+    """The ground positions (x, y m) the play camera frames: every robot's centre (P's and E's;
+    a team's pursuers', then E's) and the ball's, one row each."""
+    return np.array([*(physics.pose(name)[:2] for name in robot_names(physics)),
                      physics.ball_state()[:2]])
 
 
 class PlayFraming:
     """Where the `play` camera looks: straight down (image up is the field's +y, as in
-    `overview`) on a part of the field that holds P, E and the ball with MARGIN_M round them,
+    `overview`) on a part of the field that holds every robot (P and E, or a team's pursuers and
+    E) and the ball with MARGIN_M round them,
     at least MIN_HEIGHT_M of the field high below the caption band, and the frame's aspect.
 
     The view eases towards that over LAG_S s of game time, so that the picture does not jump,
-    but it always keeps KEEP_M round the three in view (it widens or moves at once where
+    but it always keeps KEEP_M round them all in view (it widens or moves at once where
     easing would lose one)."""
 
     MARGIN_M = 1.3
@@ -374,10 +441,11 @@ class FrameRecorder:
         self._next_time_s = physics.time()
 
     def begin(self, physics):
-        """The game's start, right after its reset: reads P's and E's start poses into
-        `start_poses` ({'pursuer': (x m, y m, heading rad), 'evader': ...}), gives the caption
-        E's start heading where it has none, and starts the play camera on the players."""
-        self.start_poses = {name: physics.pose(name) for name, _ in _PLAYERS}
+        """The game's start, right after its reset: reads every robot's start pose into
+        `start_poses` ({'pursuer': (x m, y m, heading rad), 'evader': ...}; a team's
+        'pursuer_0', 'pursuer_1', ...), gives the caption E's start heading where it has none,
+        and starts the play camera on the players."""
+        self.start_poses = {name: physics.pose(name) for name in robot_names(physics)}
         caption = self.paint_caption.caption
         if caption.angle_rad is None:
             self.paint_caption.caption = dataclasses.replace(
@@ -391,8 +459,9 @@ class FrameRecorder:
             self.capture(physics)
             self._next_time_s += 1.0 / self.fps
 
-    def capture(self, physics, outcome=None):
-        """Appends the frame of now, its caption showing `outcome` if given."""
+    def capture(self, physics, outcome=None, by=None):
+        """Appends the frame of now, its caption showing `outcome` if given (`by`: the team's
+        pursuer that decided it)."""
         try:
             if self._view is None:
                 from dm_control.mujoco import engine
@@ -409,13 +478,14 @@ class FrameRecorder:
             raise RenderError(_EGL_HELP.format(gl=os.environ.get("MUJOCO_GL"), error=error)) \
                 from error
         pixels = draw_ball_ring(pixels, *ball_ring(physics, self._view))
-        self.frames.append(self.paint_caption(pixels, physics.time(), outcome))
+        self.frames.append(self.paint_caption(pixels, physics.time(), outcome, by))
 
 
 def record_game(env, pursuer, recorder, progress=False):
-    """Plays one game of `env` with `pursuer` as `run_game` does (the task's referee handed to
-    P after the reset), recording frames (a bar of game seconds on stderr if `progress`);
-    returns the outcome."""
+    """Plays one game of `env` with `pursuer` (a team's policy in a team game) as `run_game`
+    does (the task's referee handed to P after the reset), recording frames (a bar of game
+    seconds on stderr if `progress`); returns the outcome (`deciding_pursuer` of the task's
+    referee names the team's pursuer that decided it)."""
     from tqdm import tqdm
 
     if callable(getattr(pursuer, "reset", None)):
@@ -439,8 +509,9 @@ def record_game(env, pursuer, recorder, progress=False):
         bar.total = max(bar.n, 1e-9)  # an early end fills the bar
         bar.close()
     outcome = env.task.outcome or "timeout"
+    by = deciding_pursuer(referee, outcome)
     for _ in range(recorder.fps):  # hold the last frame for a second, with the outcome
-        recorder.capture(physics, outcome=outcome)
+        recorder.capture(physics, outcome=outcome, by=by)
     return outcome
 
 

@@ -14,6 +14,8 @@ TRAJECTORY_KEYS = ("time", "pursuer_pose", "evader_pose", "evader_velocity", "ba
                    "evader_has_ball", "evader_measured", "filter_mean", "filter_cov", "wheels",
                    "action", "omega", "observed_action", "situation", "evader_omega",
                    "evader_shoot", "contact")
+# What a team game records beside them: every pursuer's pose and action, P0 first.
+TEAM_TRAJECTORY_KEYS = ("pursuer_poses", "actions")
 
 
 @dataclasses.dataclass
@@ -34,6 +36,12 @@ class GameResult:
       executed in that cycle); filter_mean (5,) and filter_cov (5, 5), P's estimate of E's
       x, y, theta, v, omega (NaN for a pursuer without a filter); contact (P's and E's bodies
       touch at the end of that cycle: E is being pushed).
+    In a team game pursuer_pose, action and situation are P0's or the team's, wheels is
+    (T, n, 2), omega NaN, and it records pursuer_poses (T, n, 3), every pursuer's true pose,
+    and actions (T, n), every pursuer's action (-1 where none), P0 first; contact is any
+    pursuer's with E.
+    pursuer: the pursuer a foul or capture concerns ('pursuer' in the 1-v-1, 'pursuer_k' in a
+    team game), else None.
     An observation reflects the cycle before it: observed_action[i + 1] is what P made of the
     command evader_omega[i].
     """
@@ -43,6 +51,7 @@ class GameResult:
     duration: float
     trajectory: dict
     call: typing.Optional[referee.Call] = None
+    pursuer: typing.Optional[str] = None
 
 
 def run_game(env, pursuer, reset_pursuer=True):
@@ -70,6 +79,11 @@ def run_game(env, pursuer, reset_pursuer=True):
                   (lambda: task.game_state(physics)))
     observer = getattr(pursuer, "observer", None)
     nan = np.nan
+    # A team game's extra rows; the 1-v-1 loop only tests this flag.
+    team = getattr(task, "pursuers", 1) > 1
+    if team:
+        rows.update({key: [] for key in TEAM_TRAJECTORY_KEYS})
+        pursuer_poses, actions = rows["pursuer_poses"], rows["actions"]
     while not timestep.last():
         observation = timestep.observation
         wheels = np.asarray(pursuer(timestep), dtype=float)
@@ -91,7 +105,15 @@ def run_game(env, pursuer, reset_pursuer=True):
             filter_mean.append(np.ravel(estimate.mean))
             filter_cov.append(np.asarray(estimate.cov))
         wheels_.append(wheels)
-        if decision:
+        if team:
+            pursuer_poses.append([(q.x, q.y, q.theta) for q in state.pursuers])
+            team_actions = getattr(decision, "actions", None) or (-1,) * len(state.pursuers)
+            actions.append(team_actions)
+            action.append(team_actions[0])
+            omega.append(nan)
+            observed_action.append(getattr(decision, "observed_action", -1))
+            situation.append(getattr(decision, "situation", -1))
+        elif decision:
             action.append(decision.action)
             omega.append(decision.omega_rad_s)
             observed_action.append(decision.observed_action)
@@ -112,11 +134,27 @@ def run_game(env, pursuer, reset_pursuer=True):
         contact.append(robots_touching())
     outcome = task.outcome or "timeout"
     trajectory = {key: _array(key, values) for key, values in rows.items()}
+    call = getattr(game_referee, "call", None)
     return GameResult(outcome, outcome in intercept.PURSUER_WINS, float(physics.data.time),
-                      trajectory, getattr(game_referee, "call", None))
+                      trajectory, call, _concerned(outcome, call, game_referee))
+
+
+def _concerned(outcome, call, game_referee):
+    """The pursuer a foul (the call's) or a capture (the referee's captured_by) concerns."""
+    if call is not None:
+        return call.pursuer
+    if outcome == "capture":
+        return getattr(game_referee, "captured_by", None)
+    return None
 
 
 def _array(key, values):
+    if key == "pursuer_poses":
+        return np.asarray(values, dtype=float).reshape(len(values), -1, 3)
+    if key == "actions":
+        return np.asarray(values, dtype=np.int64).reshape(len(values), -1)
+    if key == "wheels" and values and np.ndim(values[0]) == 2:    # a team's (n, 2) a cycle
+        return np.asarray(values, dtype=float)
     if key in ("action", "observed_action", "situation"):
         return np.asarray(values, dtype=np.int64)
     if key in ("evader_has_ball", "evader_shoot", "contact"):

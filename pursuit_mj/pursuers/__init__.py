@@ -33,11 +33,13 @@ NAMES = tuple(_CLASSES)
 # The policies built on the predictor, which take horizon=k (1 .. 4).
 PREDICTIVE = tuple(name for name, (module, _) in _CLASSES.items() if module == "predictive")
 
-# The team intercept's policies (`team_pursuer`): two legal pursuers planning together.
+# The team intercept's policies: two legal pursuers planning together (`team_pursuer`), and
+# the classic contrast of two pure-pursuit laws, one on E, one on the shooting line (`classic`).
 _TEAMS = {
-    "self_adaptive": "SelfAdaptiveTeam",
-    "equal_preference": "EqualPreferenceTeam",
-    "decentralized": "DecentralizedTeam",
+    "self_adaptive": ("team_pursuer", "SelfAdaptiveTeam"),
+    "equal_preference": ("team_pursuer", "EqualPreferenceTeam"),
+    "decentralized": ("team_pursuer", "DecentralizedTeam"),
+    "classic": ("classic", "ClassicTeam"),
 }
 TEAM_NAMES = tuple(_TEAMS)
 
@@ -70,5 +72,5 @@ def make_team(name, legal=True, **kwargs):
     if legal is not True:
         raise ValueError(f"legal must be True (the team plays the robot-level legal form "
                          f"only), got {legal!r}")
-    module = importlib.import_module("pursuit_mj.pursuers.team_pursuer")
-    return getattr(module, _TEAMS[name])(**kwargs)
+    module, cls = _TEAMS[name]
+    return getattr(importlib.import_module(f"pursuit_mj.pursuers.{module}"), cls)(**kwargs)

@@ -93,3 +93,65 @@ class ProportionalNavigation(_SteeringPursuer):
         if range2 < 1e-12:
             return 0.0
         return self.navigation_constant * (rx * vy - ry * vx) / range2
+
+
+# Not tuned: a metre out from the goal's centre lies on every shot at the 2 m mouth and well
+# inside the field, so the guard blocks the line without standing on the goal line.
+DEFAULT_GUARD_M = 1.0
+
+
+class ClassicTeam(observer.ObservingPursuer):
+    """The classic team contrast (`pursuers.make_team("classic")`): two pure-pursuit pursuers
+    on one shared view, P0 on E's intercepting point (`PurePursuit.target`) and P1 on the
+    shooting line, at the point guard_m (m) from the goal's centre on the segment from the
+    ball (E's position while E dribbles) to that centre (half way along where the ball is
+    nearer). Both steer by pure pursuit (gain_per_s, 1/s) at P's constant speed; (2, 2) wheel
+    speeds, P0's then P1's. No legal form: the laws know no brake rule. Raises ValueError
+    naming a bad argument."""
+
+    name = "team_classic"
+    learns = False
+
+    def __init__(self, gain_per_s=4.0, guard_m=DEFAULT_GUARD_M, **kwargs):
+        finite_number.check("ClassicTeam", "guard_m", guard_m, ">= 0", "m")
+        super().__init__(**kwargs)
+        law_kwargs = {key: kwargs[key] for key in ("speed_mps", "max_omega_rad_s")
+                      if key in kwargs}
+        self.law = PurePursuit(gain_per_s=gain_per_s, **law_kwargs)
+        self.guard_m = float(guard_m)
+
+    def _use_capture_zone(self, zone):
+        self.law._use_capture_zone(zone)
+
+    def targets(self, view):
+        """((x, y) m, (vx, vy) m/s) of P0's target, E's intercepting point, and of P1's, the
+        guard point on the shooting line (taken at rest)."""
+        from pursuit_mj.game import scenario
+
+        gx, gy = scenario.GOAL_CENTRE_XY_M
+        bx, by = (float(view.evader[0]), float(view.evader[1])) if view.has_ball else (
+            float(view.ball[0]), float(view.ball[1]))
+        length = math.hypot(bx - gx, by - gy)
+        out = min(self.guard_m, 0.5 * length)
+        guard = ((gx + out * (bx - gx) / length, gy + out * (by - gy) / length) if length > 0
+                 else (gx, gy))
+        return self.law.target(view), (guard, (0.0, 0.0))
+
+    def __call__(self, timestep):
+        """(2, 2) wheel angular velocities (rad/s): P0's (left, right), then P1's."""
+        from pursuit_mj.pursuers import team_pursuer
+
+        observation = timestep.observation
+        observer.check_observation(observation, team_pursuer.OBSERVATION_KEYS,
+                                   who=f"the {self.name} team")
+        first = bool(timestep.first())
+        view = self.observer.update({**observation,
+                                     "pursuer_pose": observation["pursuer_0_pose"]}, first)
+        wheels = []
+        for i, (target_xy, target_velocity) in enumerate(self.targets(view)):
+            pose = np.asarray(observation[f"pursuer_{i}_pose"], dtype=float)[:3]
+            speed = float(observation[f"pursuer_{i}_velocity"][0])
+            omega = self.law.steer(pose, speed, target_xy, target_velocity)
+            wheels.append(self.wheels(omega))
+        self.last_decision = team_pursuer.TeamDecision((-1, -1), -1, -1, float("nan"))
+        return np.stack(wheels)

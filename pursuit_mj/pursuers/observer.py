@@ -54,11 +54,19 @@ def default_identify(omega_rad_s, virtual_actions_rad_s):
 
 
 def check_observation(observation, keys=REQUIRED_KEYS, who="the pursuer"):
-    """Raises KeyError naming the first key of `keys` that `observation` lacks."""
+    """Raises KeyError naming the first key of `keys` that `observation` lacks (and, where a
+    lone pursuer meets a team task or a team a lone one, saying which is which)."""
     for key in keys:
         if key not in observation:
+            hint = ""
+            if key == "pursuer_pose" and "pursuer_0_pose" in observation:
+                hint = ("; this is a team task's observation (pursuers=2): play it with "
+                        "pursuers.make_team")
+            elif key.startswith("pursuer_0_") and "pursuer_pose" in observation:
+                hint = ("; this is a one-against-one task's observation: a team plays the "
+                        "task loaded with task_kwargs={'pursuers': 2}")
             raise KeyError(f"the observation lacks {key!r}, which {who} needs; it has "
-                           f"{sorted(observation)}")
+                           f"{sorted(observation)}{hint}")
 
 
 class View(typing.NamedTuple):

@@ -15,7 +15,8 @@ for each game (`Intercept.seed`: as a new task with that seed would be).
 
 kept: what the unit asks the database to keep beside its rows, {"trajectories": {game:
 npz bytes}, "preferences": the chain's learned table as text ("" for a pursuer that learns
-nothing), or None where the unit does not keep it}.
+nothing), or None where the unit does not keep it; "concerns": {game: the pursuer a team
+game's foul or capture concerns (`GameResult.pursuer`)}, empty in the 1-v-1}.
 
 `make_pursuer` is the one way every experiment builds a pursuer by name.
 """
@@ -208,7 +209,7 @@ def play_unit(unit, games=None):
     games = Games() if games is None else games
     cell = unit.cell
     rows, timings = [], []
-    kept = {"trajectories": {}, "preferences": None}
+    kept = {"trajectories": {}, "preferences": None, "concerns": {}}
     try:
         env = games.environment(cell)
         pursuer = games.pursuer(cell, env)
@@ -226,6 +227,9 @@ def play_unit(unit, games=None):
                                                      unit.filter_measures, shift)
             if game in unit.keep_games:
                 kept["trajectories"][game] = trajectory_bytes(trajectory)
+            # Only a team game says which pursuer: the 1-v-1's one is P.
+            if "pursuer_poses" in trajectory and getattr(result, "pursuer", None):
+                kept["concerns"][game] = str(result.pursuer)
             duration = float(result.duration)
             if not math.isfinite(duration):
                 raise ValueError(f"game duration is not finite: {duration}")

@@ -9,8 +9,9 @@ Tables:
 - `timings` (cell_id, chain, game, wall_s, finished_unix, run_id): the wall clock, kept apart;
 - `runs` (run_id, started_unix, finished_unix, backend, workers, games): each invocation;
 - `kept` (cell_id, chain, game, kind, value): what a report keeps beside the rows: a game's
-  trajectory (kind "trajectory", npz bytes) or a chain's learned preferences (kind
-  "preferences", game -1, the table as text), written in the chain's transaction.
+  trajectory (kind "trajectory", npz bytes), a chain's learned preferences (kind
+  "preferences", game -1, the table as text) or, in a team game, the pursuer its foul or
+  capture concerns (kind "concerns", the name as text), written in the chain's transaction.
 
 `meta` holds the digest of the code (`code_digest`) and, in plain text, the versions of the
 libraries and Python that played the games (`libraries_json`).
@@ -281,6 +282,12 @@ class Store:
             (cell_id, chain, game, kind)).fetchone()
         return None if row is None else row[0]
 
+    def concerns(self, cell_id, chain):
+        """{game: the pursuer its foul or capture concerns} of a team chain's games."""
+        return dict(self.connection.execute(
+            "SELECT game, value FROM kept WHERE cell_id = ? AND chain = ? AND kind = 'concerns'",
+            (cell_id, chain)))
+
     def missing_units(self, units):
         """The units whose chain is not wholly stored, or whose kept trajectories or
         preferences are not (a report asking for other games than a run before kept), in the
@@ -339,6 +346,8 @@ class Store:
                           for game, data in kept.get("trajectories", {}).items()]
                 if kept.get("preferences") is not None:
                     values.append((cell_id, chain, -1, "preferences", kept["preferences"]))
+                values += [(cell_id, chain, game, "concerns", name)
+                           for game, name in kept.get("concerns", {}).items()]
                 connection.executemany("INSERT OR REPLACE INTO kept VALUES (?, ?, ?, ?, ?)",
                                        values)
             added = 0
