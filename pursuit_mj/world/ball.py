@@ -61,17 +61,44 @@ class RollingResistance:
         force[1] = -scale * vy
         return speed
 
+    def apply_rows(self, qvel, xfrc_applied, rows):
+        """`apply` for the balls of many simulations at once: `qvel` (n, nv) and `xfrc_applied`
+        (n, nbody, 6) are their MjData fields stacked (a `mujoco.batch.Batch`'s views), `rows`
+        the indices of those to set; returns their horizontal speeds in m/s, (len(rows),).
+        Bit-identical to `apply` row by row."""
+        velocity = qvel[rows, self.dof:self.dof + 2]
+        # math.hypot, not np.hypot: the two differ in the last bit for some velocities.
+        speed = np.fromiter(map(math.hypot, velocity[:, 0].tolist(), velocity[:, 1].tolist()),
+                            dtype=float, count=len(rows))
+        stopped = speed == 0.0
+        divisor = np.where(stopped, 1.0, speed)
+        scale = self.force_n * np.minimum(1.0, divisor / self.fade_speed_mps) / divisor
+        force = -scale[:, None] * velocity
+        force[stopped] = 0.0
+        xfrc_applied[rows, self.body_id, :2] = force
+        return speed
+
+    def hold_margin_mps(self, timestep_s):
+        """The speed in m/s below which the force is set again every step (`hold_steps`)."""
+        return self.fade_speed_mps + 2.0 * self.deceleration_mps2 * HOLD_STEPS * timestep_s
+
     def hold_steps(self, speed_mps, timestep_s, touching):
         """How many physics steps the force just set may be held: HOLD_STEPS while the ball
         rolls freely well above the fade speed, else 1."""
-        margin = self.fade_speed_mps + 2.0 * self.deceleration_mps2 * HOLD_STEPS * timestep_s
-        return 1 if touching or speed_mps < margin else HOLD_STEPS
+        return 1 if touching or speed_mps < self.hold_margin_mps(timestep_s) else HOLD_STEPS
 
     def clear(self, data):
         """Takes the force off (a held ball needs none)."""
         force = data.xfrc_applied[self.body_id]
         if force[0] or force[1]:
             force[:] = 0.0
+
+
+    def clear_rows(self, xfrc_applied, rows):
+        """`clear` for the balls of many simulations at once (`apply_rows` says how)."""
+        force = xfrc_applied[rows, self.body_id]
+        pushed = rows[(force[:, 0] != 0.0) | (force[:, 1] != 0.0)]
+        xfrc_applied[pushed, self.body_id] = 0.0
 
 
 def rolling_spin(model, velocity_xyz, ball_quat, body="ball"):

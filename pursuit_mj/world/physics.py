@@ -400,11 +400,7 @@ class Physics(dm_mujoco.Physics):
     # ----------------------------------------------------------------------------------------
 
     def _robot(self, name):
-        try:
-            return self._robots[name]
-        except (KeyError, TypeError):
-            raise ValueError(f"robot must be one of this scene's robots {self.robot_names}, "
-                             f"got {name!r}") from None
+        return scene.robot_entry(self._robots, name, self.robot_names)
 
     def _pair_sensor(self, first, second):
         self._robot(first)

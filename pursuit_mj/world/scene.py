@@ -60,6 +60,16 @@ def check_pursuers(pursuers, owner="load_model"):
     return int(pursuers)
 
 
+def robot_entry(table, name, names):
+    """table[name] for robot `name` of a scene whose robots are `names`; ValueError naming the
+    robot and listing the scene's robots where it is not one of them."""
+    try:
+        return table[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"robot must be one of this scene's robots {names}, got {name!r}") \
+            from None
+
+
 def pursuer_names(pursuers=1):
     """The pursuers' names in the scene with `pursuers` pursuers: ('pursuer',) for the 1-v-1,
     else ('pursuer_0', ..., 'pursuer_{n-1}')."""
