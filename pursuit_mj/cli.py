@@ -8,6 +8,7 @@ per core), --no-progress, --out, --force.
 """
 
 import argparse
+import functools
 import os
 import sys
 import time
@@ -209,17 +210,9 @@ def _table1(args):
                                  else (),
                                  evader=args.evader)
     config.study(args.plot_games)               # checks the plot games before anything runs
-    for text in config.warnings():
-        print(f"pursuit-mj table1: warning: {text}", file=sys.stderr)
-    result = table1.play(config, args.out, workers=args.workers, force=args.force,
-                         progress=args.progress, plot_games=args.plot_games,
-                         backend=args.backend, address=args.address)
-    for note in result.notes:
-        print(f"table1: {note}", file=sys.stderr)
-    print(open(f"{args.out}/table1.md").read())
-    print(f"table1: {_played_now(result.played, result.wall_s)}, {result.stored} of "
-          f"{config.study().total_games} stored ({args.backend}); results in {args.out}/ "
-          f"({', '.join(table1.FILES)}, paths/, preferences/)")
+    _play_table1(args, config, functools.partial(table1.play, config, args.out,
+                                                 plot_games=args.plot_games),
+                 f"{', '.join(table1.FILES)}, paths/, preferences/")
 
 
 def _team_table1(args, sigma_xy, sigma_theta):
@@ -238,17 +231,23 @@ def _team_table1(args, sigma_xy, sigma_theta):
         angles=args.angles, games=args.games, sigma_xy_m=sigma_xy, sigma_theta_rad=sigma_theta,
         seed=args.seed, task_kwargs={"contact": args.contact} if args.contact else (),
         evader=args.evader)
+    _play_table1(args, config, functools.partial(team_table1.play, config, args.out),
+                 ", ".join(team_table1.FILES))
+
+
+def _play_table1(args, config, play, files):
+    """Warns of `config`'s warnings, plays it (`play(**the run options)`), prints the study runner's
+    notes and the report, then what was played now and stored, and the `files` written."""
     for text in config.warnings():
         print(f"pursuit-mj table1: warning: {text}", file=sys.stderr)
-    result = team_table1.play(config, args.out, workers=args.workers, force=args.force,
-                              progress=args.progress, backend=args.backend,
-                              address=args.address)
+    result = play(workers=args.workers, force=args.force, progress=args.progress,
+                  backend=args.backend, address=args.address)
     for note in result.notes:
         print(f"table1: {note}", file=sys.stderr)
     print(open(f"{args.out}/table1.md").read())
     print(f"table1: {_played_now(result.played, result.wall_s)}, {result.stored} of "
           f"{config.study().total_games} stored ({args.backend}); results in {args.out}/ "
-          f"({', '.join(team_table1.FILES)})")
+          f"({files})")
 
 
 def _played_now(played, wall_s):

@@ -184,18 +184,20 @@ def state_sizes(pursuers=1):
 def check_pursuers(pursuers, pursuer=None):
     """`pursuers` as an int if it is a whole number from 1 to MAX_PURSUERS (and, with a built-in
     team `pursuer`, TEAM_POLICY_PURSUERS); else ValueError saying what each side allows."""
-    if (isinstance(pursuers, bool) or not isinstance(pursuers, (int, np.integer))
-            or not 1 <= pursuers <= MAX_PURSUERS):
+    try:
+        pursuers = scene.check_pursuers(pursuers, "parallel_env")
+    except ValueError:
+        # The world's rule, said with what each side of this environment allows.
         raise ValueError(f"pursuers must be a whole number from 1 to {MAX_PURSUERS} (1: the "
                          f"one-against-one game; 2 to {MAX_PURSUERS}: a team of pursuer agents; "
                          f"a built-in team, pursuer=, plays with {TEAM_POLICY_PURSUERS}), got "
-                         f"{pursuers!r}")
+                         f"{pursuers!r}") from None
     if pursuer is not None and 1 < pursuers != TEAM_POLICY_PURSUERS:
         raise ValueError(f"a built-in team (pursuer={pursuer!r}) plays with pursuers="
                          f"{TEAM_POLICY_PURSUERS} only (the team planner plans for two), got "
                          f"pursuers={pursuers}; with {pursuers} pursuers every pursuer is an "
                          f"agent (pursuer=None)")
-    return int(pursuers)
+    return pursuers
 
 
 def winner(outcome):

@@ -3,6 +3,7 @@
 import imageio.v3 as iio
 import numpy as np
 import pytest
+from play_frames import play_keeping_every_robot_in_frame
 
 from pursuit_mj import cli
 
@@ -188,7 +189,6 @@ def test_the_play_camera_keeps_both_robots_and_the_ball_below_the_caption(task, 
     the floor and at its top, and the ball, project inside the frame below the caption."""
     from pursuit_mj import pursuers, suite
     from pursuit_mj.experiments import render
-    from pursuit_mj.world import footprint
 
     width, height = 320, 240
     env = suite.load("intercept", task, task_kwargs=kwargs)
@@ -196,30 +196,8 @@ def test_the_play_camera_keeps_both_robots_and_the_ball_below_the_caption(task, 
     physics = env.physics
     framing = render.PlayFraming(width, height, physics.model.vis.global_.fovy)
     camera = _play_camera(physics, height, width, framing)
-    top_m = {name: physics.named.data.geom_xpos[f"{name}_shell"][2]
-             + physics.named.model.geom_size[f"{name}_shell"][2]
-             for name in ("pursuer", "evader")}
-    cycles = 0
-    while not timestep.last():
-        lookat, distance_m = framing(render.play_points(physics), physics.time())
-        camera.set_pose(lookat, distance_m, framing.AZIMUTH_DEG, framing.ELEVATION_DEG)
-        points = [physics.named.data.geom_xpos["ball"]]
-        for name in ("pursuer", "evader"):
-            x, y, heading = physics.pose(name)
-            size = footprint.footprint(name)
-            for along, across in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
-                dx, dy = along * size.half_length_m, across * size.half_width_m
-                corner = (x + dx * np.cos(heading) - dy * np.sin(heading),
-                          y + dx * np.sin(heading) + dy * np.cos(heading))
-                points += [(*corner, 0.0), (*corner, top_m[name])]
-        pixels, depth = render.project(camera, points)
-        assert np.all(depth > 0)
-        assert np.all((pixels[:, 0] >= 0) & (pixels[:, 0] <= width - 1)), physics.time()
-        assert np.all((pixels[:, 1] >= render.caption_height(height))
-                      & (pixels[:, 1] <= height - 1)), physics.time()
-        timestep = env.step(pursuer(timestep))
-        cycles += 1
-    assert cycles >= 5
+    assert play_keeping_every_robot_in_frame(env, timestep, pursuer, camera, framing, width,
+                                             height) >= 5
 
 
 def test_the_random_tasks_caption_says_the_start_it_drew():

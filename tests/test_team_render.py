@@ -6,6 +6,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 from cli_calls import one_error_line, status
+from play_frames import play_keeping_every_robot_in_frame
 
 from pursuit_mj import cli
 
@@ -139,7 +140,6 @@ def test_the_play_camera_keeps_all_three_robots_and_the_ball_below_the_caption(t
     from dm_control.mujoco import engine
 
     from pursuit_mj.experiments import render
-    from pursuit_mj.world import footprint
 
     width, height = 320, 240
     env, team = _team_game(task, **kwargs)
@@ -152,29 +152,8 @@ def test_the_play_camera_keeps_all_three_robots_and_the_ball_below_the_caption(t
     assert render.play_points(physics).shape == (4, 2)
     framing = render.PlayFraming(width, height, physics.model.vis.global_.fovy)
     camera = engine.MovableCamera(physics, height, width)
-    top_m = {name: physics.named.data.geom_xpos[f"{name}_shell"][2]
-             + physics.named.model.geom_size[f"{name}_shell"][2] for name in robots}
-    cycles = 0
-    while not timestep.last():
-        lookat, distance_m = framing(render.play_points(physics), physics.time())
-        camera.set_pose(lookat, distance_m, framing.AZIMUTH_DEG, framing.ELEVATION_DEG)
-        points = [physics.named.data.geom_xpos["ball"]]
-        for name in robots:
-            x, y, heading = physics.pose(name)
-            size = footprint.footprint(name)
-            for along, across in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
-                dx, dy = along * size.half_length_m, across * size.half_width_m
-                corner = (x + dx * np.cos(heading) - dy * np.sin(heading),
-                          y + dx * np.sin(heading) + dy * np.cos(heading))
-                points += [(*corner, 0.0), (*corner, top_m[name])]
-        pixels, depth = render.project(camera, points)
-        assert np.all(depth > 0)
-        assert np.all((pixels[:, 0] >= 0) & (pixels[:, 0] <= width - 1)), physics.time()
-        assert np.all((pixels[:, 1] >= render.caption_height(height))
-                      & (pixels[:, 1] <= height - 1)), physics.time()
-        timestep = env.step(team(timestep))
-        cycles += 1
-    assert cycles >= 5
+    assert play_keeping_every_robot_in_frame(env, timestep, team, camera, framing, width,
+                                             height) >= 5
 
 
 def test_a_random_team_game_says_every_start_it_drew(tmp_path, capsys):

@@ -187,12 +187,14 @@ class Intercept(base.Task):
                           fault_margin_mps=fault_margin_mps,
                           capture_zone_depth_m=capture_zone_depth_m,
                           capture_zone_width_m=capture_zone_width_m)
+        # The rules of every game of this task: the judge, the reward and P's planner read it.
         if rules is None:
-            rules = referee.Referee(
+            self.referee = referee.Referee(
                 contact, foul_contact_s=foul_contact_s, contact_gap_s=contact_gap_s,
                 pushed_out_s=pushed_out_s, fault_margin_mps=fault_margin_mps,
                 capture_zone=capture_zone.CaptureZone(float(capture_zone_depth_m),
-                                                      float(capture_zone_width_m)))
+                                                      float(capture_zone_width_m)),
+                time_limit_s=self.time_limit_s)
         elif not isinstance(rules, referee.Referee):
             raise TypeError(f"rules must be a referee.Referee or None, got {rules!r}")
         else:
@@ -201,8 +203,7 @@ class Intercept(base.Task):
             if given:
                 raise ValueError(f"give the rules as rules= or as {', '.join(given)}, not both "
                                  f"(rules is {rules!r})")
-        # The rules of every game of this task: the judge, the reward and P's planner read it.
-        self.referee = rules.with_time_limit(self.time_limit_s)
+            self.referee = rules.with_time_limit(self.time_limit_s)
         self.ball_deceleration_mps2 = float(ball_deceleration_mps2)
         self.shot_speed_mps = float(shot_speed_mps)
         self.evader = evader
@@ -256,8 +257,10 @@ class Intercept(base.Task):
         x, y, _, _ = physics.ball_state()
         self._ball_seen = Channel(np.array([x, y, 0.0]))
         self.referee.start(physics, (x, y))
+        # Each pursuer's geometry and wheel range, read once a game: the cycle uses them.
         self._pursuer_geometries = tuple(physics.geometry(name) for name in self.pursuer_names)
-        self._pursuer_geometry = self._pursuer_geometries[0]
+        self._wheel_ranges = tuple(self._wheel_range(physics, name)
+                                   for name in self.pursuer_names)
         self._evader_geometry = physics.geometry("evader")
         self.outcome = None
         self.evader_command = None
@@ -311,15 +314,14 @@ class Intercept(base.Task):
 
     def before_step(self, action, physics):
         if self.pursuers == 1:
-            self._drive(physics, "pursuer", self._pursuer_geometry, action, "action")
+            self._drive(physics, 0, action, "action")
         else:
             rows = np.asarray(action, dtype=float)
             if rows.shape != (self.pursuers, 2):
                 raise ValueError(f"action must be ({self.pursuers}, 2): each pursuer's wheel "
                                  f"speeds (left, right), got shape {rows.shape}")
-            for k, (name, geometry) in enumerate(zip(self.pursuer_names,
-                                                     self._pursuer_geometries)):
-                self._drive(physics, name, geometry, rows[k], f"action[{k}]")
+            for k in range(self.pursuers):
+                self._drive(physics, k, rows[k], f"action[{k}]")
 
         command = check_command(self.evader(self._state))
         command = EvaderCommand(_clip(command.v, self.evader_speed_mps),
@@ -330,14 +332,15 @@ class Intercept(base.Task):
             command.v, command.omega))
         self.evader_command = command
 
-    def _drive(self, physics, name, geometry, wheels, what):
-        """Sets pursuer `name`'s wheels from its command, limited as the paper limits P."""
+    def _drive(self, physics, k, wheels, what):
+        """Sets the k-th pursuer's wheels from its command, limited as the paper limits P."""
         left, right = robot.wheel_pair(wheels, what)
         if self.normalised_actions:
-            low, high = self._wheel_range(physics, name)
+            low, high = self._wheel_ranges[k]
             left, right = low + (np.clip((left, right), -1.0, 1.0) + 1.0) * 0.5 * (high - low)
+        geometry = self._pursuer_geometries[k]
         v, omega = geometry.body_velocity(left, right)
-        physics.set_wheel_speeds(name, geometry.wheel_speeds(
+        physics.set_wheel_speeds(self.pursuer_names[k], geometry.wheel_speeds(
             _clip(v, self.pursuer_speed_mps), _clip(omega, self.pursuer_max_omega_rad_s)))
 
     def after_step(self, physics):
