@@ -17,8 +17,10 @@
   </default>
 
   <asset>
+    <!-- A checker of two squares a side, repeated: 64 px draws the same squares as 512 px did,
+         and each compiled model (one per game) holds 12 KB of it instead of 786 KB. -->
     <texture name="grass" type="2d" builtin="checker" rgb1="0.16 0.45 0.18" rgb2="0.14 0.42 0.16"
-             width="512" height="512"/>
+             width="64" height="64"/>
     <material name="grass" texture="grass" texrepeat="14 9"/>
     <material name="line" rgba="0.95 0.95 0.95 1"/>
     <material name="post" rgba="0.97 0.97 0.97 1"/>

@@ -192,6 +192,14 @@ def _workers_help():
             f"depend on it (default: one per core, {default_workers()} here)")
 
 
+def _lockstep_help():
+    from pursuit_mj.experiments.study.backends import LOCKSTEP_ROWS
+
+    return (f"games a worker plays in lockstep, their physics, filters and plans in shared "
+            f"batch calls (default {LOCKSTEP_ROWS}; 1: one at a time); the results do not "
+            f"depend on it")
+
+
 def _table1(args):
     from pursuit_mj.experiments import protocol, table1
 
@@ -241,7 +249,7 @@ def _play_table1(args, config, play, files):
     for text in config.warnings():
         print(f"pursuit-mj table1: warning: {text}", file=sys.stderr)
     result = play(workers=args.workers, force=args.force, progress=args.progress,
-                  backend=args.backend, address=args.address)
+                  backend=args.backend, address=args.address, lockstep_rows=args.lockstep)
     for note in result.notes:
         print(f"table1: {note}", file=sys.stderr)
     print(open(f"{args.out}/table1.md").read())
@@ -280,6 +288,8 @@ def _run_arguments(parser, force_help=None):
                         help="local: a process pool; ray: a Ray cluster (pip install .[cluster])")
     parser.add_argument("--address", default=None, metavar="HOST:PORT",
                         help="Ray cluster to join (default: $RAY_ADDRESS, else a local one)")
+    parser.add_argument("--lockstep", type=positive_int, default=None, metavar="N",
+                        help=_lockstep_help())
     if force_help is not None:
         parser.add_argument("--force", action="store_true", help=force_help)
     _progress_argument(parser)
@@ -306,7 +316,7 @@ def _noise_study(args):
 
     return command.main(args.study, args.out, workers=args.workers, backend=args.backend,
                         force=args.force, export=args.export, address=args.address,
-                        progress=args.progress)
+                        progress=args.progress, lockstep_rows=args.lockstep)
 
 
 def _train_evader(args):
@@ -317,7 +327,8 @@ def _train_evader(args):
         generations=args.generations, population=args.population, sigma0=args.sigma0,
         seed=args.seed, validation_games=args.validation_games, label=args.label)
     result = training.train(config, args.out, workers=args.workers, backend=args.backend,
-                            address=args.address, progress=args.progress, force=args.force)
+                            address=args.address, progress=args.progress, force=args.force,
+                            lockstep_rows=args.lockstep)
     for note in result.notes:
         print(f"train-evader: {note}", file=sys.stderr)
     last = result.history[-1] if result.history else {}
@@ -429,7 +440,8 @@ def _league(args):
         contact=args.contact, seed=args.seed, horizon=args.horizon,
         evader_weights=args.evader_weights, team=args.team)
     result = league.run(config, args.out, workers=args.workers, backend=args.backend,
-                        address=args.address, force=args.force, progress=args.progress)
+                        address=args.address, force=args.force, progress=args.progress,
+                        lockstep_rows=args.lockstep)
     for note in result.notes:
         print(f"league: {note}", file=sys.stderr)
     print(open(f"{args.out}/league.md").read())

@@ -32,6 +32,11 @@ task's own observation laid end to end (`intercept.observation_sizes(pursuers)`:
 pursuer's pose and velocity in seat order, then the shared view of E and the ball, float64,
 shape (5 pursuers + 11,)); its reward the team's payoff J with the +-1 at the end.
 
+Many at once: `gymnasium.make_vec(id, num_envs)` (vectorization_mode None or
+"vector_entry_point") gives `pursuit_mj.vector.LockstepVectorEnv`, Gymnasium's SyncVectorEnv of
+the same envs with the physics of all of them stepped in one batch call a cycle (make kwargs
+`nthread`, `autoreset_mode` beside the env's); vectorization_mode="sync" gives SyncVectorEnv.
+
 Seeds: `reset(seed=s)` seeds the environment's `np_random` and starts a new chain (a learning
 pursuer is made afresh); `reset()` plays the chain's next game from `np_random`, and a learning
 pursuer keeps what it learned, as in Table 1's chains.
@@ -53,6 +58,9 @@ for _task in multiagent.TASKS:
 # id -> task: the team's side, one learner playing every pursuer.
 TEAM_IDS = {f"pursuit_mj/TeamIntercept{_task.capitalize()}-v0": _task
             for _task in multiagent.TASKS}
+# Each entry point's batch (`pursuit_mj.vector`), what `gymnasium.make_vec` builds by default.
+VECTOR_ENTRY_POINTS = {"InterceptEnv": "intercept_vector_env", "EvadeEnv": "evade_vector_env",
+                       "TeamInterceptEnv": "team_intercept_vector_env"}
 
 
 class _OneSideEnv(gymnasium.Env):
@@ -80,8 +88,16 @@ class _OneSideEnv(gymnasium.Env):
 
     def step(self, action):
         """One control cycle: (observation, reward, terminated, truncated, info)."""
-        observations, rewards, terminations, truncations, infos = self.game.step(
-            {self.agent: action})
+        return self._end_step(self.game.game.step(self._begin_step(action)))
+
+    def _begin_step(self, action):
+        """The step up to the game's: the wheel commands (rad/s) for `game.game.step`
+        (`multiagent.InterceptParallelEnv._begin_step`)."""
+        return self.game._begin_step({self.agent: action})
+
+    def _end_step(self, timestep):
+        """The step after the game's: `timestep` as `step`'s five."""
+        observations, rewards, terminations, truncations, infos = self.game._end_step(timestep)
         return (observations[self.agent], rewards[self.agent], terminations[self.agent],
                 truncations[self.agent], infos[self.agent])
 
@@ -149,6 +165,11 @@ class TeamInterceptEnv(gymnasium.Env):
     def step(self, action):
         """One control cycle: (observation, reward, terminated, truncated, info); `action`
         (pursuers, 2), row i pursuer_i's."""
+        return self._end_step(self.game.game.step(self._begin_step(action)))
+
+    def _begin_step(self, action):
+        """The step up to the game's: checks `action` and gives the wheel commands (rad/s) for
+        `game.game.step` (`multiagent.InterceptParallelEnv._begin_step`)."""
         try:
             rows = np.asarray(action, dtype=float)
         except (TypeError, ValueError):
@@ -158,8 +179,11 @@ class TeamInterceptEnv(gymnasium.Env):
             raise ValueError(f"action must have shape {self.action_space.shape}: one row per "
                              f"pursuer ({', '.join(self.agents)}), each in [-1, 1]; got shape "
                              f"{shape}: {action!r}")
-        observations, rewards, terminations, truncations, infos = self.game.step(
-            dict(zip(self.agents, rows)))
+        return self.game._begin_step(dict(zip(self.agents, rows)))
+
+    def _end_step(self, timestep):
+        """The step after the game's: `timestep` as `step`'s five, pursuer_0's (the team's)."""
+        observations, rewards, terminations, truncations, infos = self.game._end_step(timestep)
         first = self.agents[0]
         return (observations[first], rewards[first], terminations[first], truncations[first],
                 infos[first])
@@ -191,8 +215,10 @@ def register():
     entries.update({env_id: ("TeamInterceptEnv", task) for env_id, task in TEAM_IDS.items()})
     for env_id, (entry, task) in entries.items():
         if env_id not in gymnasium.registry:
+            vector = f"pursuit_mj.vector:{VECTOR_ENTRY_POINTS[entry]}"
             gymnasium.register(id=env_id, entry_point=f"pursuit_mj.gym:{entry}",
-                               kwargs={"task": task}, max_episode_steps=MAX_EPISODE_STEPS)
+                               vector_entry_point=vector, kwargs={"task": task},
+                               max_episode_steps=MAX_EPISODE_STEPS)
 
 
 register()

@@ -62,6 +62,10 @@ pursuer forgets) and the game's start, noise and evader draws follow from s alon
 plays the chain's next game, drawn from the same stream, and a learning pursuer keeps what it
 learned (as Table 1's chains do). `options={"new_chain": False}` reseeds without forgetting.
 
+Many games at once: `pursuit_mj.vector.parallel_vector_env(num_envs, task, **kwargs)` steps
+num_envs of these envs together, every agent's data a batched array, each game bit for bit this
+env's.
+
 Render modes: "rgb_array" (headless, EGL; `width` x `height` from `camera`), and "human" (MuJoCo's
 viewer) where a display exists.
 
@@ -380,6 +384,13 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
     def step(self, actions):
         """One control cycle: (observations, rewards, terminations, truncations, infos), each a
         dict over the agents that acted. `actions`: one action per agent in `agents`."""
+        return self._end_step(self.game.step(self._begin_step(actions)))
+
+    def _begin_step(self, actions):
+        """The step up to the game's: checks `actions` (as `step` takes them), hands E's
+        command to the task's evader seat and gives the pursuers' wheel commands in rad/s, (2,)
+        (left, right) or (pursuers, 2), what `game.step` takes. `vector` steps many games at
+        once between this and `_end_step`."""
         if not self.agents:
             raise RuntimeError("no game is under way: call reset() first (after a game ends, "
                                "agents is empty until the next reset)")
@@ -403,7 +414,12 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
             wheels = wheels[0] if self.pursuers == 1 else np.stack(wheels)
         else:
             wheels = np.asarray(self.pursuer_policy(self._timestep), dtype=float)
-        self._timestep = timestep = self.game.step(wheels)
+        return wheels
+
+    def _end_step(self, timestep):
+        """The step after the game's: `timestep`, what `game.step` gave for `_begin_step`'s
+        wheels, as `step`'s (observations, rewards, terminations, truncations, infos)."""
+        self._timestep = timestep
         outcome = self.game.task.outcome
         won = winner(outcome) if timestep.last() else None
         payoff = float(timestep.reward) + (0.0 if won is None else

@@ -12,7 +12,9 @@ from pursuit_mj.pursuers import timing
 KEYS = {"physics_rtf", "env_step_ratio", "closed_loop_rtf", "closed_loop_fraction",
         "decision_ms", "filter_update_ms", "render_fps", "table1_s", "study_scaling", "notes",
         "cruising_physics_rtf", "env_step_ratio_total", "closed_loop_fraction_total",
-        "filter_update_between_us", "team_decision_ms"}
+        "filter_update_between_us", "team_decision_ms", "default_closed_loop_fraction",
+        "lockstep_fraction", "lockstep_speedup", "serial_games_per_s", "lockstep_games_per_s",
+        "vector_env_ratio"}
 
 
 @pytest.fixture(scope="module")
@@ -28,6 +30,7 @@ def test_every_figure_is_measured_and_the_json_is_valid(quick_json):
     for key in KEYS - {"notes", "decision_ms", "filter_update_between_us"}:
         assert isinstance(results[key], float) and results[key] > 0, key
     assert set(results["decision_ms"]) == {"1", "2", "3", "4"}
+    assert results["lockstep_rows"] == 4           # the quick run's lockstep of 4 games
     between = results["filter_update_between_us"]
     assert set(between) == {"alone", "after_mj_step", "after_env_step"}
     assert all(isinstance(v, float) and v > 0 for v in between.values())

@@ -33,3 +33,25 @@ def test_a_cleanrl_style_vector_loop_reports_each_finished_game():
     envs.close()
     assert len(finished) >= 2
     assert all(1 <= length <= pursuit_mj.gym.MAX_EPISODE_STEPS for _, length in finished)
+
+
+def test_the_same_loop_runs_on_the_batched_vector_env_with_gymnasium_s_vector_wrappers():
+    """The README's snippet: `make_vec(..., vectorization_mode="vector_entry_point")`, wrapped
+    as a vector env is (`gymnasium.wrappers.vector`), in the loop above."""
+    envs = gymnasium.make_vec("pursuit_mj/InterceptShot-v0", num_envs=2,
+                              vectorization_mode="vector_entry_point")
+    envs = gymnasium.wrappers.vector.ClipAction(
+        gymnasium.wrappers.vector.RecordEpisodeStatistics(envs))
+    envs.action_space.seed(0)
+    observations, _ = envs.reset(seed=0)
+    assert observations.shape == (2, 16)
+    finished = []
+    for _ in range(120):
+        observations, rewards, terminations, truncations, infos = envs.step(
+            envs.action_space.sample())
+        if "episode" in infos:
+            finished += [int(infos["episode"]["l"][i]) for i in np.flatnonzero(infos["_episode"])]
+        if len(finished) >= 2:
+            break
+    envs.close()
+    assert len(finished) >= 2 and all(1 <= n <= pursuit_mj.gym.MAX_EPISODE_STEPS for n in finished)

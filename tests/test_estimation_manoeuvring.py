@@ -70,7 +70,8 @@ def test_the_default_filter_meets_the_targets_on_short_manoeuvres():
     short = dict(segment_s=(1.5, 1.5), seed=5000)
     fd = figures("finite_difference", 0.03, 30, **short)
     f = figures("ctrv_imm", 0.03, 30, **short)
-    assert isinstance(observer.default_evader_filter(), filters.CtrvIMM)    # the default filter
+    default = observer.default_evader_filter()    # the default filter: this IMM as a track
+    assert default.name == "ctrv_imm" and isinstance(default._own.single, filters.CtrvIMM)
     assert f["nees"] <= 2 * STATE_DIM
     assert f["identified"] >= 0.80
     assert f["omega_rmse"] < 0.5 * fd["omega_rmse"]

@@ -240,10 +240,13 @@ def test_proportional_navigation_by_hand():
         classic.ProportionalNavigation(navigation_constant=-3.0, **FAST)
 
 
-def test_default_filters_are_estimations_ctrv_imm():
+def test_default_filters_are_estimations_ctrv_imm_and_ball_filter_as_batch_tracks():
     pursuer = pursuers.make("self_adaptive")
     pursuer(dm_env.restart(observation()))
-    assert type(pursuer.observer._evader).__name__ == "CtrvIMM"
+    evader, ball = pursuer.observer._evader, pursuer.observer._ball
+    assert type(evader).__name__ == "BatchTrack" and evader.name == "ctrv_imm"
+    assert type(evader.kernel).__name__ == "BatchCtrvIMM" and not evader.late
+    assert ball.name == "ball" and type(ball.kernel).__name__ == "BatchBallFilter"
     assert isinstance(pursuer, predictive.SelfAdaptivePursuer)
 
 

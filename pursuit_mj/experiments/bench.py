@@ -2,7 +2,9 @@
 after a warm-up, on one core unless it says otherwise, measured in one run.
 
 Keys of the JSON object (`--json`): physics_rtf, env_step_ratio, closed_loop_rtf,
-closed_loop_fraction, decision_ms {"1".."4"}, legal_decision_ms {"1", "2", "hold_1",
+closed_loop_fraction, the lockstep figures (`bench_lockstep`: default_closed_loop_fraction,
+lockstep_fraction, lockstep_speedup, serial_games_per_s, lockstep_games_per_s, lockstep_rows),
+vector_env_ratio (the batched vector env over SyncVectorEnv, N = 64), decision_ms {"1".."4"}, legal_decision_ms {"1", "2", "hold_1",
 "hold_2"} (the legal pursuer's, and its held form's), team_decision_ms (the team intercept's
 joint plan, k = 1), filter_update_ms, render_fps, table1_s, study_scaling,
 cruising_physics_rtf, env_step_ratio_total, closed_loop_fraction_total,
@@ -124,11 +126,12 @@ def env_step_timings(quick=False):
     return float(np.median(ratios)), float(np.sum(env_s) / np.sum(bare_s))
 
 
-def _closed_loop_games(quick, wrap_filter=None):
-    """The closed loop's games: (envs, a fresh pursuer factory, rounds); wrap_filter, if given,
-    is applied to each E filter made."""
+def _closed_loop_games(quick, wrap_filter=None, wrap_ball_filter=None):
+    """The closed loop's games: (envs, a fresh pursuer factory, rounds); wrap_filter and
+    wrap_ball_filter, if given, are applied to each E filter and ball filter made."""
     from estimation import filters, noise
     from pursuit_mj import pursuers, suite
+    from pursuit_mj.pursuers import observer
 
     def ukf():
         made = filters.make("ctrv_ukf", dt=scenario.CONTROL_PERIOD_S,
@@ -137,18 +140,23 @@ def _closed_loop_games(quick, wrap_filter=None):
                                 scenario.OBSERVATION_SIGMA_THETA_RAD))
         return made if wrap_filter is None else wrap_filter(made)
 
+    def ball():
+        made = observer.default_ball_filter()
+        return made if wrap_ball_filter is None else wrap_ball_filter(made)
+
     angles = scenario.TABLE1_START_ANGLES_RAD[::5] if quick else scenario.TABLE1_START_ANGLES_RAD
     envs = [suite.load("intercept", "dribble", task_kwargs={"start_angle": a}) for a in angles]
-    return envs, lambda: pursuers.make("self_adaptive", horizon=1, evader_filter=ukf), \
-        (1 if quick else 5)
+    return envs, lambda: pursuers.make("self_adaptive", horizon=1, evader_filter=ukf,
+                                       ball_filter=ball), (1 if quick else 5)
 
 
 def cycle_breakdown_us(quick=False):
     """Where a control cycle of the closed loop's games goes, in microseconds per cycle (the
     profile behind closed_loop_fraction): timers around the physics step, the task's own work
-    (evader, noise, judge, observation, reward), the E filter, the rest of the observer, the
-    decision, and everything else (dm_control's step, the pursuer's own work, run_game's
-    record, the resets), over the same games as `closed_loop`, without the physics clock."""
+    (evader, noise, judge, observation, reward), the E filter, the rest of the observer (its
+    own steps and the ball filter), the plan, and everything else (dm_control's step, the
+    pursuer's own work, run_game's record, the resets), over the same games as `closed_loop`,
+    without the physics clock."""
     from pursuit_mj.game import play
 
     spent = collections.Counter()
@@ -165,16 +173,40 @@ def cycle_breakdown_us(quick=False):
         setattr(owner, name, wrapper)       # on the instance: the class stays as it is
         return owner
 
+    def timed_steps(owner, name, part):
+        """Times a generator method's own work, between the calls it yields."""
+        inner = getattr(owner, name)
+
+        def wrapper(*args, **kwargs):
+            steps = inner(*args, **kwargs)
+            move, value = steps.send, None
+            while True:
+                started = time.perf_counter()
+                try:
+                    request = move(value)
+                except StopIteration as stop:
+                    return stop.value
+                finally:
+                    spent[part] += time.perf_counter() - started
+                try:
+                    value, move = (yield request), steps.send
+                except Exception as error:  # noqa: BLE001 - raised inside, as the call's
+                    value, move = error, steps.throw
+        setattr(owner, name, wrapper)
+        return owner
+
     envs, make_pursuer, rounds = _closed_loop_games(
-        quick, wrap_filter=lambda f: timed(f, "update", "E filter"))
+        quick, wrap_filter=lambda f: timed(f, "update", "E filter"),
+        wrap_ball_filter=lambda f: timed(timed(f, "update", "observer"), "reset", "observer"))
     for env in envs:
         timed(env.physics, "step", "physics")
         for name in ("before_step", "after_step", "get_observation", "get_reward",
                      "get_termination"):
             timed(env.task, name, "task")
     pursuer = make_pursuer()
-    timed(pursuer.observer, "update", "observer")
-    timed(pursuer, "decide", "decision")
+    timed_steps(pursuer.observer, "steps", "observer")
+    timed(pursuer.planner, "plan", "decision")
+    timed(pursuer.planner, "plan_ball", "decision")
     cycles, wall = 0, 0.0
     for round_ in range(rounds + 1):           # the first round warms up
         if round_ == 1:
@@ -185,7 +217,6 @@ def cycle_breakdown_us(quick=False):
             started = time.perf_counter()
             cycles += len(play.run_game(env, pursuer).trajectory["time"])
             wall += time.perf_counter() - started
-    spent["observer"] -= spent["E filter"]     # the observer's time holds the filter's
     parts = {part: 1e6 * spent[part] / cycles for part in
              ("physics", "task", "E filter", "observer", "decision")}
     parts["other"] = 1e6 * wall / cycles - sum(parts.values())
@@ -219,11 +250,19 @@ class _PhysicsReplay:
         self.pursuer.reset()
 
     def __call__(self, timestep):
+        self._record()
+        return self.pursuer(timestep)
+
+    def steps(self, timestep):
+        """The pursuer's steps (lockstep drives them), the state recorded first."""
+        self._record()
+        return (yield from self.pursuer.steps(timestep))
+
+    def _record(self):
         started = time.perf_counter()
         mujoco.mj_getState(self.model, self.data, self.states[self.recorded], self._STATE)
         self.recorded += 1
         self.own_s += time.perf_counter() - started
-        return self.pursuer(timestep)
 
     def __getattr__(self, name):  # last_decision, observer: what run_game reads
         return getattr(self.pursuer, name)
@@ -361,8 +400,24 @@ def filter_update_between_us(quick=False):
         dict(blocks=2, block=20, settle=5) if quick else dict(blocks=10, block=100, settle=10)))
 
 
+def lockstep(quick=False):
+    """The default game one at a time and in lockstep (`bench_lockstep`): a dict of figures."""
+    from pursuit_mj.experiments import bench_lockstep
+
+    return bench_lockstep.lockstep(quick=quick)
+
+
+def vector_env_ratio(quick=False):
+    """The batched vector env's env steps per second over SyncVectorEnv's (`bench_lockstep`)."""
+    from pursuit_mj.experiments import bench_lockstep
+
+    return bench_lockstep.vector_env(quick=quick)
+
+
 MEASUREMENTS = {
     "closed_loop": closed_loop,
+    "lockstep": lockstep,
+    "vector_env_ratio": vector_env_ratio,
     "cycle_breakdown_us": cycle_breakdown_us,
     "cruising_physics_rtf": cruising_physics_rtf,
     "env_step": env_step_timings,
@@ -378,7 +433,9 @@ MEASUREMENTS = {
 # The figures (JSON keys) each measurement gives, where they are not its own name.
 FIGURES = {"closed_loop": ("closed_loop_rtf", "physics_rtf", "closed_loop_fraction",
                            "closed_loop_fraction_total"),
-           "env_step": ("env_step_ratio", "env_step_ratio_total")}
+           "env_step": ("env_step_ratio", "env_step_ratio_total"),
+           "lockstep": ("default_closed_loop_fraction", "lockstep_fraction", "lockstep_speedup",
+                        "serial_games_per_s", "lockstep_games_per_s", "lockstep_rows")}
 
 
 def measurements_for(names):
@@ -396,6 +453,8 @@ def measurements_for(names):
 
 # The targets: (key, bound, "<=" or ">="), checked by the benchmark, never by a test.
 TARGETS = (("closed_loop_fraction", 0.5, ">="), ("env_step_ratio", 1.2, "<="),
+           ("lockstep_fraction", 0.7, ">="), ("lockstep_speedup", 3.0, ">="),
+           ("vector_env_ratio", 1.5, ">="),
            ("decision_ms.1", 0.1, "<="), ("decision_ms.2", 1.0, "<="),
            ("decision_ms.3", 10.0, "<="), ("decision_ms.4", 100.0, "<="),
            ("legal_decision_ms.1", 0.5, "<="), ("legal_decision_ms.2", 5.0, "<="),
@@ -423,6 +482,8 @@ def run(quick=False, only=None, progress=False):
              results["closed_loop_fraction"]) = value or (None, None, None)
         elif key == "env_step":
             results["env_step_ratio"], results["env_step_ratio_total"] = value or (None, None)
+        elif key in FIGURES:          # a measurement of several top-level figures
+            results.update(value or dict.fromkeys(FIGURES[key]))
         else:
             results[key] = value
     if "physics_rtf" in results and "closed_loop_rtf" in results:

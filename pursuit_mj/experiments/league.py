@@ -255,7 +255,7 @@ def learned_weights(path):
 
 
 def run(config, out, workers=None, backend="local", address=None, force=False, progress=True,
-        games=None):
+        games=None, lockstep_rows=None):
     """Plays what OUT's databases lack of the league and writes its report; gives a
     StudyRun of both start sets (summary: summary.json's figures). games: what plays a unit (the
     study runner's real game by default; for a team league `team_table1.TeamGames`)."""
@@ -273,7 +273,8 @@ def run(config, out, workers=None, backend="local", address=None, force=False, p
     if games is None and config.team:
         games = team_table1.TeamGames()
     # One pool for both start sets, started when the first game is to be played.
-    runner = backends.make(backend, workers, address=address, games=games)
+    runner = backends.make(backend, workers, address=address, games=games,
+                           lockstep_rows=lockstep_rows)
     try:
         for starts, study in config.studies().items():
             result = command.run_study(

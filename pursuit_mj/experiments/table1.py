@@ -186,7 +186,7 @@ def game_seed(seed, angle_index, game_index):
 
 
 def play(config, out, workers=None, force=False, progress=True, plot_games=None,
-         backend="local", address=None):
+         backend="local", address=None, lockstep_rows=None):
     """Plays what OUT's database lacks of Table 1 (all of it the first time; after a stop, the
     missing chains) on `workers` processes (local) or a Ray cluster (backend "ray", joined at
     `address`), and writes the results to `out`; gives the study runner's StudyRun: the games
@@ -194,7 +194,7 @@ def play(config, out, workers=None, force=False, progress=True, plot_games=None,
     ({"rows": games.csv's rows, "failed"}) and notes. Refuses an `out` that holds another
     configuration's results unless `force`. The games numbered in `plot_games` (default: the
     first and the last of each chain) are drawn in `out/paths/`, their trajectories kept in
-    trajectories.npz."""
+    trajectories.npz. lockstep_rows: as `command.run_study`'s."""
     from pursuit_mj.experiments.study import command
 
     out = pathlib.Path(out)
@@ -202,14 +202,16 @@ def play(config, out, workers=None, force=False, progress=True, plot_games=None,
     prepare_out(out, config, force)
     return command.run_study(study, out, workers=workers, backend=backend, force=force,
                              address=address, progress=progress, label="table1",
+                             lockstep_rows=lockstep_rows,
                              report=lambda s, store, o: write_report(config, s, store, o))
 
 
 def run(config, out, workers=None, force=False, progress=True, plot_games=None,
-        backend="local", address=None):
+        backend="local", address=None, lockstep_rows=None):
     """`play`'s run, given as (the rows as in games.csv, the wall time in s)."""
     result = play(config, out, workers=workers, force=force, progress=progress,
-                  plot_games=plot_games, backend=backend, address=address)
+                  plot_games=plot_games, backend=backend, address=address,
+                  lockstep_rows=lockstep_rows)
     return result.summary["rows"], result.wall_s
 
 

@@ -134,7 +134,8 @@ class TeamGames(games_mod.Games):
         return pursuers.make_team(cell.pursuer[len(PREFIX):], legal=True, **kwargs)
 
 
-def play(config, out, workers=None, force=False, progress=True, backend="local", address=None):
+def play(config, out, workers=None, force=False, progress=True, backend="local", address=None,
+         lockstep_rows=None):
     """Plays what OUT's database lacks of the team Table 1 and writes its report to `out`;
     gives the study runner's StudyRun (summary {"rows": games.csv's rows, "failed"}). Refuses
     an `out` holding another configuration's results unless `force`."""
@@ -145,6 +146,7 @@ def play(config, out, workers=None, force=False, progress=True, backend="local",
     table1.prepare_out(out, config, force)
     return command.run_study(study, out, workers=workers, backend=backend, force=force,
                              address=address, progress=progress, games=TeamGames(),
+                             lockstep_rows=lockstep_rows,
                              label="table1-team",
                              report=lambda s, store, o: write_report(config, s, store, o))
 

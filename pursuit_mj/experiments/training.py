@@ -286,7 +286,7 @@ class TrainingRun:
 
 
 def train(config, out, workers=None, backend="local", address=None, progress=True, games=None,
-          force=False):
+          force=False, lockstep_rows=None):
     """Runs (or resumes) the training `config` into `out`; gives a TrainingRun. A checkpoint
     of another run in `out` is refused unless `force`, which moves its files aside
     (`move_aside`) and starts anew; one that cannot be read is always refused. games: what
@@ -321,7 +321,8 @@ def train(config, out, workers=None, backend="local", address=None, progress=Tru
     started, played = time.perf_counter(), 0
     done = state["generation"]
     if done < config.generations:
-        runner = backends.make(backend, workers, address=address, games=games)
+        runner = backends.make(backend, workers, address=address, games=games,
+                               lockstep_rows=lockstep_rows)
         bar = tqdm(total=config.total_games, initial=done * config.games_per_generation,
                    unit=" games", desc="train-evader", disable=not progress, dynamic_ncols=True,
                    smoothing=0.1)

@@ -61,34 +61,65 @@ def run_game(env, pursuer, reset_pursuer=True):
     After env.reset() the task's referee is handed to the pursuer, where it has a
     `use_referee(referee)` method (the shipped pursuers do): P plans on the capture zone that
     the task judges, whatever the task's capture_zone_* arguments."""
-    if reset_pursuer and callable(getattr(pursuer, "reset", None)):
-        pursuer.reset()
-    rows = {key: [] for key in TRAJECTORY_KEYS}
-    timestep = env.reset()
-    physics, task = env.physics, env.task
-    game_referee = getattr(task, "referee", None)
-    if game_referee is not None and callable(getattr(pursuer, "use_referee", None)):
-        pursuer.use_referee(game_referee)
-    # The lists and read-outs bound once: this loop runs every control cycle.
-    (time_, pursuer_pose, evader_pose, evader_velocity, ball, evader_has_ball, evader_measured,
-     filter_mean, filter_cov, wheels_, action, omega, observed_action, situation, evader_omega,
-     evader_shoot, contact) = (rows[key] for key in TRAJECTORY_KEYS)
-    robots_touching = physics.robots_touching
-    # The task reads the true state once per cycle (its `state`); the record reuses that read.
-    read_state = ((lambda: task.state) if hasattr(type(task), "state") else
-                  (lambda: task.game_state(physics)))
-    observer = getattr(pursuer, "observer", None)
-    nan = np.nan
-    # A team game's extra rows; the 1-v-1 loop only tests this flag.
-    team = getattr(task, "pursuers", 1) > 1
-    if team:
-        rows.update({key: [] for key in TEAM_TRAJECTORY_KEYS})
-        pursuer_poses, actions = rows["pursuer_poses"], rows["actions"]
-    while not timestep.last():
+    game = Game(env, pursuer, reset_pursuer)
+    while not game.over:
+        game.stepped(env.step(game.command()))
+    return game.result()
+
+
+class Game:
+    """One game in progress, cycle by cycle: what `run_game` loops over, and what
+    `pursuit_mj.game.lockstep` steps many of at once.
+
+        game = Game(env, pursuer)             # env.reset(), the referee handed over
+        while not game.over:
+            game.stepped(env.step(game.command()))
+        result = game.result()
+
+    `command()` asks the pursuer for this cycle's wheels and records the cycle's row (the true
+    state, P's view and decision); `stepped(timestep)` takes the env's step that followed and
+    records what E did and whether the bodies touched."""
+
+    def __init__(self, env, pursuer, reset_pursuer=True):
+        if reset_pursuer and callable(getattr(pursuer, "reset", None)):
+            pursuer.reset()
+        self.env, self.pursuer = env, pursuer
+        self.rows = rows = {key: [] for key in TRAJECTORY_KEYS}
+        self.timestep = env.reset()
+        physics, task = env.physics, env.task
+        self._referee = game_referee = getattr(task, "referee", None)
+        if game_referee is not None and callable(getattr(pursuer, "use_referee", None)):
+            pursuer.use_referee(game_referee)
+        # The lists and read-outs bound once: these run every control cycle.
+        self._lists = tuple(rows[key] for key in TRAJECTORY_KEYS)
+        self._robots_touching = physics.robots_touching
+        # The task reads the true state once per cycle (its `state`); the record reuses it.
+        self._read_state = ((lambda: task.state) if hasattr(type(task), "state") else
+                            (lambda: task.game_state(physics)))
+        self._observer = getattr(pursuer, "observer", None)
+        # A team game's extra rows; the 1-v-1 only tests this flag.
+        self._team = getattr(task, "pursuers", 1) > 1
+        if self._team:
+            rows.update({key: [] for key in TEAM_TRAJECTORY_KEYS})
+
+    @property
+    def over(self):
+        """True once the env has given its last TimeStep."""
+        return self.timestep.last()
+
+    def command(self, wheels=None):
+        """This cycle's wheel command of the pursuer (an array), its row recorded; `wheels`:
+        the command the pursuer has given already this cycle (lockstep), else it is asked."""
+        timestep = self.timestep
+        (time_, pursuer_pose, evader_pose, evader_velocity, ball, evader_has_ball,
+         evader_measured, filter_mean, filter_cov, wheels_, action, omega, observed_action,
+         situation, _, _, _) = self._lists
         observation = timestep.observation
-        wheels = np.asarray(pursuer(timestep), dtype=float)
-        decision = getattr(pursuer, "last_decision", None)
-        state = read_state()
+        if wheels is None:
+            wheels = self.pursuer(timestep)
+        wheels = np.asarray(wheels, dtype=float)
+        decision = getattr(self.pursuer, "last_decision", None)
+        state = self._read_state()
         p, e = state.pursuer, state.evader
         time_.append(state.time)
         pursuer_pose.append((p.x, p.y, p.theta))
@@ -97,7 +128,7 @@ def run_game(env, pursuer, reset_pursuer=True):
         ball.append(state.ball)
         evader_has_ball.append(bool(observation["evader_has_ball"][0] > 0.5))
         evader_measured.append(np.asarray(observation["evader_pose"], dtype=float))
-        estimate = getattr(observer, "evader_estimate", None)
+        estimate = getattr(self._observer, "evader_estimate", None)
         if estimate is None:
             filter_mean.append(_NAN5)
             filter_cov.append(_NAN55)
@@ -105,12 +136,12 @@ def run_game(env, pursuer, reset_pursuer=True):
             filter_mean.append(np.ravel(estimate.mean))
             filter_cov.append(np.asarray(estimate.cov))
         wheels_.append(wheels)
-        if team:
-            pursuer_poses.append([(q.x, q.y, q.theta) for q in state.pursuers])
+        if self._team:
+            self.rows["pursuer_poses"].append([(q.x, q.y, q.theta) for q in state.pursuers])
             team_actions = getattr(decision, "actions", None) or (-1,) * len(state.pursuers)
-            actions.append(team_actions)
+            self.rows["actions"].append(team_actions)
             action.append(team_actions[0])
-            omega.append(nan)
+            omega.append(np.nan)
             observed_action.append(getattr(decision, "observed_action", -1))
             situation.append(getattr(decision, "situation", -1))
         elif decision:
@@ -120,23 +151,34 @@ def run_game(env, pursuer, reset_pursuer=True):
             situation.append(decision.situation)
         else:
             action.append(-1)
-            omega.append(nan)
+            omega.append(np.nan)
             observed_action.append(-1)
             situation.append(-1)
-        timestep = env.step(wheels)
-        command = task.evader_command
+        return wheels
+
+    def stepped(self, timestep):
+        """Takes the TimeStep of the env's step after `command()`: E's command and the contact
+        of that cycle are recorded."""
+        self.timestep = timestep
+        evader_omega, evader_shoot, contact = self._lists[-3:]
+        command = self.env.task.evader_command
         if command is not None:
             evader_omega.append(command.omega)
             evader_shoot.append(bool(command.shoot))
         else:
-            evader_omega.append(nan)
+            evader_omega.append(np.nan)
             evader_shoot.append(False)
-        contact.append(robots_touching())
-    outcome = task.outcome or "timeout"
-    trajectory = {key: _array(key, values) for key, values in rows.items()}
-    call = getattr(game_referee, "call", None)
-    return GameResult(outcome, outcome in intercept.PURSUER_WINS, float(physics.data.time),
-                      trajectory, call, _concerned(outcome, call, game_referee))
+        contact.append(self._robots_touching())
+
+    def result(self):
+        """The GameResult of the game, once it is over."""
+        task, game_referee = self.env.task, self._referee
+        outcome = task.outcome or "timeout"
+        trajectory = {key: _array(key, values) for key, values in self.rows.items()}
+        call = getattr(game_referee, "call", None)
+        return GameResult(outcome, outcome in intercept.PURSUER_WINS,
+                          float(self.env.physics.data.time), trajectory, call,
+                          _concerned(outcome, call, game_referee))
 
 
 def _concerned(outcome, call, game_referee):

@@ -38,9 +38,10 @@ class _SteeringPursuer(observer.ObservingPursuer):
             return (float(ix), float(iy)), (vx, vy)
         return (float(ix), float(iy)), (float(view.ball[2]), float(view.ball[3]))
 
-    def __call__(self, timestep):
-        """P's wheel angular velocities (2,) rad/s for this TimeStep."""
-        view, pose = self.observe(timestep)
+    def steps(self, timestep):
+        """This cycle as steps (`pursuers.steps`), giving P's wheel angular velocities (2,)
+        rad/s."""
+        view, pose = yield from self.observe_steps(timestep)
         speed = float(np.asarray(timestep.observation.get("pursuer_velocity", [self.speed_mps]))[0])
         omega = self.steer(pose, speed, *self.target(view))
         self.last_decision = observer.Decision(-1, float(np.clip(omega, -self.max_omega_rad_s,
@@ -137,16 +138,17 @@ class ClassicTeam(observer.ObservingPursuer):
                  else (gx, gy))
         return self.law.target(view), (guard, (0.0, 0.0))
 
-    def __call__(self, timestep):
-        """(2, 2) wheel angular velocities (rad/s): P0's (left, right), then P1's."""
+    def steps(self, timestep):
+        """This cycle as steps (`pursuers.steps`), giving the (2, 2) wheel angular velocities
+        (rad/s): P0's (left, right), then P1's."""
         from pursuit_mj.pursuers import team_pursuer
 
         observation = timestep.observation
         observer.check_observation(observation, team_pursuer.OBSERVATION_KEYS,
                                    who=f"the {self.name} team")
         first = bool(timestep.first())
-        view = self.observer.update({**observation,
-                                     "pursuer_pose": observation["pursuer_0_pose"]}, first)
+        view = yield from self.observer.steps(
+            {**observation, "pursuer_pose": observation["pursuer_0_pose"]}, first)
         wheels = []
         for i, (target_xy, target_velocity) in enumerate(self.targets(view)):
             pose = np.asarray(observation[f"pursuer_{i}_pose"], dtype=float)[:3]

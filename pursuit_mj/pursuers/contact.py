@@ -47,8 +47,10 @@ class Bodies:
     def __init__(self, pursuer, evader, zone):
         self.pursuer, self.evader, self.zone = pursuer, evader, zone
         zone_reach = np.hypot(zone.evader_front_m + zone.depth_m, 0.5 * zone.width_m)
-        # A contact or a capture is possible only with the centres this close (m).
+        # A contact or a capture is possible only with the centres this close (m); screens
+        # that drop what lies farther apart allow for round-off (screen_m).
         self.reach_m = float(max(pursuer.circumradius_m + evader.circumradius_m, zone_reach))
+        self.screen_m = self.reach_m + _SCREEN_SLACK_M
 
     def sampled(self, dx, dy, cp, sp, ce, se):
         """(depth m, in_zone) at each sample: P's centre (dx, dy) m from E's (in any one frame),
@@ -63,3 +65,38 @@ class Bodies:
                                    self.pursuer, self.evader)
         zone = self.zone
         return depth, zone.contains(p_along, p_across, 0.0, 0.0, 0.0, zone.evader_front_m)
+
+    def touching(self, dx, dy, pursuer, evader):
+        """(touch, in_zone): the flat indices (ascending) of the samples of dx, dy (rows, S:
+        P's centre from E's, m) at which `sampled`'s depth > 0, and at which P's centre lies
+        in E's zone. pursuer, evader: (cos, sin, rows), the headings' cos and sin as
+        (paths, S) arrays (or (paths, 1): one heading a path) and the path of each row of dx.
+        Only the samples with the centres within screen_m are worked out: farther apart
+        neither can hold. The same flags as `sampled`'s at every sample."""
+        close = np.flatnonzero(self._may_touch(dx, dy))
+        if not close.size:
+            return close, close
+        samples = np.shape(dx)[-1]
+        row = close // samples
+        sample = close - row * samples
+        cp, sp = _at(pursuer, row, sample)
+        ce, se = _at(evader, row, sample)
+        depth, inside = self.sampled(dx.ravel()[close], dy.ravel()[close], cp, sp, ce, se)
+        return close[depth > 0.0], close[inside]
+
+    def _may_touch(self, dx, dy):
+        """True where the centres (dx, dy) m apart lie within screen_m."""
+        return dx * dx + dy * dy <= self.screen_m * self.screen_m
+
+
+# Round-off allowance (m) of the screens by distance: well above the error of any distance
+# compared (a few 1e-16 of a metre), well below anything the bodies resolve.
+_SCREEN_SLACK_M = 1e-6
+
+
+def _at(headings, row, sample):
+    """(cos, sin) at each (row, sample) of `touching`'s headings (cos, sin, rows)."""
+    cos, sin, rows = headings
+    width = cos.shape[1]
+    flat = rows[row] * width + (sample if width > 1 else 0)
+    return cos.ravel()[flat], sin.ravel()[flat]

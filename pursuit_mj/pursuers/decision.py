@@ -20,6 +20,10 @@ indices, P's turn rates running from right to left) is chosen. A symmetric state
 E heading along the pitch's axis at P) gives mirror actions the same value in exact arithmetic;
 without the rule, round-off in the last bit picked the side, and with it every later game of a
 learning chain.
+
+Many games at once (`plan_together`, as `legal.plan_together`): k = 1 works out any number of
+games' plans in one pass, each game's Plan the one it has alone to the last bit; `plan` runs
+the same code for its one game.
 """
 
 import math
@@ -136,6 +140,32 @@ class Planner(planner.PlannerBase):
                                                 evader_first_omega, aggregate, situation)
         return self._best(values, sequences)
 
+    # One call of plan, its arguments bound: _Call(**kwargs) (TypeError as plan's).
+    _Call = planner.call_type(plan)
+
+    def _together_key(self, call):
+        """`plan_together`'s key: k = 1 with aggregate "expected" and E's first action not
+        known is worked out with the others of the same settings (all that plan reads of the
+        planner: the actions, the speeds, the capture zone through E's targets, the payoff);
+        anything else (k >= 2, minimax, the oracle's known action, a subclass's own plan)
+        alone (None)."""
+        if (type(self).plan is not Planner.plan or self.horizon != 1
+                or call.evader_first_omega is not None
+                or not planner.is_expected(call.aggregate)):
+            return None
+        return (type(self), self.horizon, self.search, self.beam_width, self.step_s,
+                self.dtype, type(self.payoff), self.payoff.weights, self.payoff.scale_m,
+                self.pursuer_actions_rad_s.tobytes(), self.evader_actions_rad_s.tobytes(),
+                self.evader_speed_mps, self.capture_zone, self.evader_dribbler_offset_m,
+                self._goal_xy.tobytes(), self._p_xy[0].shape, self._p_xy[0].tobytes(),
+                self._e_targets[0].shape, self._e_targets[0].tobytes())
+
+    def _plans_together(self, members):
+        """The Plans of members [(planner, _Call)] of self's `_together_key`, in order."""
+        digits, values = choose_rows(self._first_step_values(members), self._first_actions,
+                                     self.pursuer_actions_rad_s.size, 1)
+        return [self._plan_of(d, v) for d, v in zip(digits, values)]
+
     def sequence_values(self, pursuer_pose, evader_pose, probabilities=None,
                         evader_first_omega=None, aggregate="expected"):
         """V of every P sequence, shape (n,) * k, first action first (exhaustive search only)."""
@@ -173,6 +203,10 @@ class Planner(planner.PlannerBase):
     def _evader_values(self, pursuer_pose, evader_pose, probabilities, evader_first_omega,
                        aggregate, situation=None):
         planner.check_aggregate(aggregate)
+        if self.horizon == 1 and aggregate == "expected" and evader_first_omega is None:
+            call = self._Call(pursuer_pose, evader_pose, probabilities, None, aggregate,
+                              situation)
+            return self._first_step_values([(self, call)])[0], self._first_actions
         if evader_first_omega is None:
             tree, local_targets = self._e_tree, self._e_targets
         else:
@@ -190,15 +224,8 @@ class Planner(planner.PlannerBase):
         if probabilities is not None and aggregate == "expected":
             table = getattr(probabilities, "probabilities", None)
             if evader_first_omega is None:
-                m0 = (situations.situation_of(self.partition, pursuer_pose, evader_pose)
-                      if situation is None else situation)
-                if table is not None and self.horizon == 1:     # the one row used
-                    first = self._check_probabilities(table(m0)[None, :], rows=1)
-                    probabilities = first
-                else:
-                    probabilities = self._check_probabilities(
-                        table() if table is not None else probabilities)
-                    first = probabilities[m0][None, :]
+                probabilities, first = self._first_weights(pursuer_pose, evader_pose,
+                                                           probabilities, situation)
             else:
                 probabilities = self._check_probabilities(
                     table() if table is not None else probabilities)
@@ -226,12 +253,10 @@ class Planner(planner.PlannerBase):
         goal = (self._goal_xy - np.asarray(pursuer_pose[:2], dtype=float)) * inv
         rotation = _rotation_t(pursuer_pose[2])
         if k == 1 and aggregate == "expected":
-            # One step (the paper's k): P's n points against E's targets in a few broadcasts.
             half = len(targets[0]) // 2
-            j = self.payoff.pairwise_scaled(self._p_xy[0] @ rotation, targets[0][:half],
-                                            targets[0][half:], goal)
             w = weights[0] if weights is not None else np.full(half, 1.0 / half)
-            return j @ w, self._first_actions
+            return self._one_step(rotation[None], targets[0][None], goal[None],
+                                  np.asarray(w, dtype=float)[None])[0], self._first_actions
         prefixes = cumulative = None                    # before depth 0: the empty prefix
         if aggregate == "minimax":
             paths = np.zeros((1, 1), dtype=self.dtype)  # E's path sums per prefix
@@ -274,6 +299,57 @@ class Planner(planner.PlannerBase):
             prefixes, cumulative = sequences[keep], values[keep]
         raise AssertionError("unreachable")
 
+    def _first_weights(self, pursuer_pose, evader_pose, probabilities, situation):
+        """(table, first): E's preference table (situations, actions) in the dtype, and the
+        weights of E's first step (1, actions), its row of the situation now (sorted here
+        where situation is None); at k = 1 from a `PreferenceTable` that row alone (both)."""
+        table = getattr(probabilities, "probabilities", None)
+        m0 = (situations.situation_of(self.partition, pursuer_pose, evader_pose)
+              if situation is None else situation)
+        if table is not None and self.horizon == 1:     # the one row used
+            first = self._check_probabilities(table(m0)[None, :], rows=1)
+            return first, first
+        probabilities = self._check_probabilities(table() if table is not None
+                                                  else probabilities)
+        return probabilities, probabilities[m0][None, :]
+
+    def _first_step_values(self, calls):
+        """(G, n): the values at k = 1 (expected, E's first action not known) of G calls
+        [(planner, `_Call`)], the planners of self's settings (`_together_key`): worked out
+        together, every array with a leading axis of games, each game's values those it has
+        alone (`legal.plan_together`)."""
+        inv = 1.0 / self.payoff.scale_m
+        places, turns, weights = [], [], []
+        equal = 1.0 / self.evader_actions_rad_s.size
+        for owner, call in calls:           # each game's numbers, as plan works them out
+            px, py, pt = (float(v) for v in call.pursuer_pose[:3])
+            ex, ey, et = (float(v) for v in call.evader_pose[:3])
+            places.append((px, py, ex, ey))
+            # P's and E's `_rotation_t`, [[c, s], [-s, c]].
+            c, s, ce, se = math.cos(pt), math.sin(pt), math.cos(et), math.sin(et)
+            turns.append(((c, s), (-s, c), (ce, se), (-se, ce)))
+            weights.append((equal,) * self.evader_actions_rad_s.size
+                           if call.probabilities is None else owner._first_weights(
+                               call.pursuer_pose, call.evader_pose, call.probabilities,
+                               call.situation)[1][0])
+        places = np.array(places)
+        turns = np.array(turns)
+        offset = (places[:, 2:4] - places[:, 0:2]) * inv
+        targets = np.matmul(self._e_targets[0], turns[:, 2:])
+        targets += offset[:, None, :]
+        goal = (self._goal_xy - places[:, 0:2]) * inv
+        return self._one_step(turns[:, :2], targets, goal, np.array(weights, dtype=float))
+
+    def _one_step(self, rotation, targets, goal, weights):
+        """(G, n): one step (the paper's k) of G games: P's n points, turned by rotation
+        (G, 2, 2: `_rotation_t`), against E's targets (G, 2N, 2: its intercepting points then
+        ball points, relative to P and divided by k), in a few broadcasts, expected under
+        weights (G, N) float64; goal (G, 2), relative to P and divided by k."""
+        half = targets.shape[1] // 2
+        j = self.payoff.pairwise_scaled(np.matmul(self._p_xy[0], rotation), targets[:, :half],
+                                        targets[:, half:], goal)
+        return np.matmul(j, weights[:, :, None])[..., 0]
+
     def _expected(self, rows, prepared, weights, count):
         """(count, n): the expected payoff at this depth of each prefix's n children."""
         n = self.pursuer_actions_rad_s.size
@@ -311,8 +387,18 @@ class Planner(planner.PlannerBase):
         return np.sort(order[rank < self.beam_width])
 
     def _best(self, values, sequences):
-        digits, value = choose(values, sequences, self.pursuer_actions_rad_s.size, self.horizon)
+        return self._plan_of(*choose(values, sequences, self.pursuer_actions_rad_s.size,
+                                     self.horizon))
+
+    def _plan_of(self, digits, value):
+        """The Plan of the chosen sequence (its digits) and its value."""
         return Plan(digits[0], float(self.pursuer_actions_rad_s[digits[0]]), digits, value)
+
+
+def plan_together(calls):
+    """`legal.plan_together`: the Plans of calls [(planner, kwargs)], the paper's form's and
+    the legal form's alike."""
+    return planner.plan_together(calls)
 
 
 def choose(values, sequences, n, k):
@@ -330,6 +416,13 @@ def choose(values, sequences, n, k):
         code, digit = divmod(code, n)
         digits.append(digit)
     return tuple(reversed(digits)), float(values[best])
+
+
+def choose_rows(values, sequences, n, k):
+    """`choose` for each row of values (rows, sequences), the sequences those of every row:
+    (digits, value), a list of k-tuples and a list of floats."""
+    rows = [choose(row, sequences, n, k) for row in values]
+    return [digits for digits, _ in rows], [value for _, value in rows]
 
 
 def _rotation_t(theta):

@@ -33,6 +33,11 @@ all first actions (at k = 2 the paper's form's beam, beam_width per first action
 all 33 x 33 sequences); `exhaustive` keeps them all. After a shot E is the ball and P plans
 against its path, at its legal speeds, with the contact feature of E's body expected over E's
 virtual actions held equal (in both predictions: E's body has no capture zone then).
+
+Many games at once (`plan_together`, for games played in lockstep): the "brake" prediction at
+k = 1 works out any number of games' plans in one pass, every array with a leading axis of
+games, and each game's Plan is the one it has alone to the last bit; `plan` runs the same code
+for its one game.
 """
 
 import math
@@ -71,6 +76,41 @@ DEFAULT_CONTACT_WEIGHT = 4.0
 _DENSE_PAIRS = 20_000
 # Children whose contact the beam works out at a time, in the order of their bounds.
 _BOUND_BATCH = 24
+
+
+def plan_together(calls):
+    """The Plans of calls, a list of (planner, kwargs) pairs (kwargs: every argument of one
+    `planner.plan(**kwargs)` by name, as `PredictivePursuer.decide` passes them): the list
+    `[planner.plan(**kwargs) for planner, kwargs in calls]` gives, each Plan equal to the
+    last bit (action, omega, speed, sequence and value), the Plans of many games worked out
+    together (`planner.plan_together`).
+
+    Vectorized over a leading axis of games: the legal form's "brake" prediction at k = 1
+    with aggregate "expected" (the default pursuer's plan: `LegalPlanner._first_step_values`,
+    which plan runs too, for one game) and the paper's form at k = 1 (`decision.Planner`,
+    expected, E's first action not known), in groups of the calls whose planners share a
+    settings key (`_together_key`: all that plan reads of the planner, the capture zone of
+    `set_capture_zone` and the fault margin of `use_fault_margin` included). Every other call
+    (k >= 2, "hold", minimax, the paper's form with E's first action known, a subclass with a
+    plan of its own) runs `planner.plan(**kwargs)`. Nothing depends on the batch: the
+    arithmetic is elementwise, and each product over the games is numpy's batched matmul,
+    which calls BLAS once a game on the shapes a game alone has (folding the games into one
+    product would change last bits). Raises TypeError naming calls where it is not a list of
+    (planner, dict) pairs, and what a plan raises, as it would.
+
+    Microseconds per plan of the default planner (`pursuers.make("self_adaptive",
+    legal=True)`) on the arguments its games pass it (83 calls recorded in six intercept
+    games, P and E within reach of each other in 80 % of them; 32 planners), the best of 9
+    runs, measured on a loaded 2-core machine (runs vary by up to half with its load):
+
+        planner.plan, one at a time      560-620   (590-650 before plan ran this code)
+        plan_together, N = 1             590-660
+        plan_together, N = 8             165-180
+        plan_together, N = 32            115-145
+
+    The paper's form at k = 1: plan 95-100 (80-85 before), N = 8 41-45, N = 32 30-33.
+    """
+    return planner.plan_together(calls)
 
 
 def check_legal(legal):
@@ -194,7 +234,6 @@ class LegalPlanner(planner.PlannerBase):
         self._first = np.arange(self.pursuer_actions_rad_s.size)
 
     def _zone_changed(self):
-        self._local_targets = None          # E's first step's targets in its frame, for zone
         self.bodies = contact.Bodies(self.pursuer_footprint, self.evader_footprint,
                                      self.capture_zone)
         self._reach_m = self.bodies.reach_m
@@ -215,28 +254,33 @@ class LegalPlanner(planner.PlannerBase):
     def _step_samples(self, speed_mps):
         """P's local samples of one step from speed_mps: a Paths of (A, S) arrays (x m, y m,
         theta rad, speed m/s, distance run m), per action: the speed ramps to the commanded one
-        at the acceleration limit."""
+        at the acceleration limit. speed_mps an array (G,) of speeds (one per game): x, y,
+        speed and distance (G, A, S), theta (and its cos and sin) (A, S), shared."""
         t = self._times_s
+        speeds = np.asarray(speed_mps, dtype=float)
+        lead = speeds.shape
         if math.isinf(self.acceleration_mps2):
-            travelled = self._travelled_at_speed
+            travelled = np.broadcast_to(self._travelled_at_speed,
+                                        lead + self._travelled_at_speed.shape)
             speed = np.broadcast_to(self.speeds_mps[:, None], travelled.shape)
         else:
             # v(t) = speed + sign(gap) a min(t, |gap| / a): the commanded speed's distance less
             # what the ramp loses (or gains) on the way.
-            gap = self.speeds_mps[:, None] - speed_mps
+            now = speeds[..., None, None]
+            gap = self.speeds_mps[:, None] - now
             ramp = np.minimum(t, np.abs(gap) * (1.0 / self.acceleration_mps2))
             travelled = self._travelled_at_speed - gap * ramp
             travelled += (0.5 * self.acceleration_mps2) * np.sign(gap) * ramp * ramp
-            speed = speed_mps + np.sign(gap) * self.acceleration_mps2 * ramp
+            speed = now + np.sign(gap) * self.acceleration_mps2 * ramp
         arcs = travelled.copy()
-        arcs[:, 1:] -= travelled[:, :-1]
-        xy = arcs @ self._chords                     # (speeds, 2 * turn rates * S)
-        half = xy.shape[1] // 2
-        x = xy[:, :half].reshape(-1, t.size)
-        y = xy[:, half:].reshape(-1, t.size)
+        arcs[..., 1:] -= travelled[..., :-1]
+        xy = arcs @ self._chords                     # (..., speeds, 2 * turn rates * S)
+        half = xy.shape[-1] // 2
+        x = xy[..., :half].reshape(lead + (-1, t.size))
+        y = xy[..., half:].reshape(lead + (-1, t.size))
         turns = self.turn_rates_rad_s.size
-        paths = Paths(x, y, self._heading, np.repeat(speed, turns, axis=0),
-                      np.repeat(travelled, turns, axis=0))
+        paths = Paths(x, y, self._heading, np.repeat(speed, turns, axis=-2),
+                      np.repeat(travelled, turns, axis=-2))
         paths._cos, paths._sin = self._heading_cos, self._heading_sin
         return paths
 
@@ -291,6 +335,33 @@ class LegalPlanner(planner.PlannerBase):
                                          evader_first_omega, aggregate, situation,
                                          pursuer_speed_mps, evader_speed_mps)
         return self._best(values, sequences)
+
+    # One call of plan, its arguments bound: _Call(**kwargs) (TypeError as plan's).
+    _Call = planner.call_type(plan)
+
+    def _together_key(self, call):
+        """`plan_together`'s key: the "brake" prediction's first step (k = 1, expected) is
+        worked out with the others of the same settings (whether E's first action is known,
+        and all that plan reads of the planner: the capture zone, the brake rule with its
+        fault margin, the bodies, the actions, speeds and samples, the payoff); anything else
+        (k >= 2, "hold", minimax, a subclass's own plan) alone (None)."""
+        if (type(self).plan is not LegalPlanner.plan or self.prediction != "brake"
+                or self.horizon != 1 or not planner.is_expected(call.aggregate)):
+            return None
+        return (type(self), call.evader_first_omega is None, self.horizon, self.search,
+                self.beam_width, self.step_s, self.sample_s, self.samples, self.contact_weight,
+                type(self.payoff), self.payoff.weights, self.payoff.scale_m,
+                self.speeds_mps.tobytes(), self.turn_rates_rad_s.tobytes(),
+                self.evader_actions_rad_s.tobytes(), self.evader_speed_mps,
+                self.acceleration_mps2, self.brake_rule, self.capture_zone, self.bodies.pursuer,
+                self.bodies.evader, self.bodies.zone, self.evader_dribbler_offset_m,
+                self._goal_xy.tobytes(), self._times_s.tobytes())
+
+    def _plans_together(self, members):
+        """The Plans of members [(planner, _Call)] of self's `_together_key`, in order."""
+        digits, values = decision.choose_rows(self._first_step_values(members), self._first,
+                                              self.pursuer_actions_rad_s.size, 1)
+        return [self._plan_of(d, v) for d, v in zip(digits, values)]
 
     def sequence_values(self, pursuer_pose, evader_pose, probabilities=None,
                         evader_first_omega=None, aggregate="expected",
@@ -354,6 +425,10 @@ class LegalPlanner(planner.PlannerBase):
                 situation, pursuer_speed_mps, evader_speed_mps):
         """(values, sequences) of the P sequences left at the last depth."""
         planner.check_aggregate(aggregate)
+        if self.prediction == "brake" and self.horizon == 1 and aggregate == "expected":
+            call = self._Call(pursuer_pose, evader_pose, probabilities, evader_first_omega,
+                              aggregate, situation, pursuer_speed_mps, evader_speed_mps)
+            return self._first_step_values([(self, call)])[0], self._first
         evader_speed_mps = self._evader_speed(evader_speed_mps)
         evader_local = self._evader_local(evader_speed_mps)
         # The search works in P's frame now: P's first step needs no moving, and distances
@@ -368,10 +443,11 @@ class LegalPlanner(planner.PlannerBase):
                          evader_speed_mps, evader_local)
         search.table, search.weights = self._weights(pursuer_pose, evader_pose, probabilities,
                                                      evader_first_omega, aggregate, situation)
-        first_step = self.horizon == 1 and aggregate == "expected"
         if self.prediction == "brake":
-            return self._brake_first_step(search) if first_step else self._brake_values(search)
-        return self._hold_first_step(search) if first_step else self._hold_values(search)
+            return self._brake_values(search)
+        if self.horizon == 1 and aggregate == "expected":
+            return self._hold_first_step(search)
+        return self._hold_values(search)
 
     def _weights(self, pursuer_pose, evader_pose, probabilities, evader_first_omega, aggregate,
                  situation):
@@ -396,22 +472,105 @@ class LegalPlanner(planner.PlannerBase):
             return self._first_targets(search.evader_start, search.evader_local)
         return self._targets(search.evader_paths[0].ends())
 
-    def _brake_first_step(self, search):
-        """The "brake" prediction's values at the paper's k = 1: one step, no prefixes (the
-        same values as `_brake_values`, with less bookkeeping)."""
-        targets = self._first_step_targets(search)
-        p_paths = self._step_samples(search.speed_mps)
-        if self._reachable(search.evader_start, search.speed_mps).start >= self.samples:
-            payoffs = self._payoffs(p_paths, targets, search.goal)     # too far apart to meet
+    def _first_step_values(self, calls):
+        """(G, 33): the "brake" prediction's values at the paper's k = 1 (one step, no
+        prefixes: the same values as `_brake_values`, with less bookkeeping) of G calls
+        [(planner, `_Call`)], the planners of self's settings (`_together_key`) and E's first
+        action known in all calls or in none: worked out together, every array with a leading
+        axis of games, each game's values those it has alone (the module's `plan_together`)."""
+        n = self.pursuer_actions_rad_s.size
+        inv = 1.0 / self.payoff.scale_m
+        known = calls[0][1].evader_first_omega is not None
+        # The closing speed's bound of `_reachable`, and the goal's centre as a world pose.
+        top_mps = float(self.speeds_mps.max())
+        last_s = float(self._times_s[-1])
+        goal_pose = (float(self._goal_xy[0]), float(self._goal_xy[1]), 0.0)
+        rows, weights = [], []
+        for owner, call in calls:           # each game's numbers, as plan works them out
+            speed = float(call.pursuer_speed_mps)
+            frame = Frame(call.pursuer_pose)
+            x0, y0, t0 = frame.relative(call.evader_pose)
+            goal_x, goal_y, _ = frame.relative(goal_pose)
+            closing = max(abs(speed), top_mps) + self.evader_speed_mps
+            # Too far apart to meet in the step (`_reachable`): no contact or capture.
+            far = closing * last_s < math.hypot(x0, y0) - self._reach_m
+            rows.append((speed, self._evader_speed(call.evader_speed_mps), x0, y0, t0,
+                         math.cos(t0), math.sin(t0),
+                         float(call.evader_first_omega) if known else 0.0,
+                         goal_x * inv, goal_y * inv, far))
+            weights.append(owner._weights(call.pursuer_pose, call.evader_pose,
+                                          call.probabilities, call.evader_first_omega,
+                                          "expected", call.situation)[1])
+        rows = np.array(rows)
+        speed, e_speed, x0, y0, t0, c0, s0, omega, _, _, far = rows.T
+        goal = rows[:, 8:10]
+        p_paths = self._step_samples(speed)                             # (G, 33, S)
+        # E's first step in its own frame (`_evader_local`), then from its pose in P's.
+        lx, ly, lt = prediction_mod.unicycle(
+            0.0, 0.0, 0.0, e_speed[:, None, None],
+            omega[:, None, None] if known else self.evader_actions_rad_s[:, None],
+            self._times_s[None, :])
+        at = (slice(None), None, None)
+        ex = x0[at] + (c0[at] * lx - s0[at] * ly)
+        ey = y0[at] + (s0[at] * lx + c0[at] * ly)
+        et = t0[at] + lt
+        evader = braking.EvaderSteps(ex, ey, np.cos(et), np.sin(et), e_speed)
+        targets = (self._targets(Paths(ex[..., -1], ey[..., -1], et[..., -1])) if known
+                   else self._moved_targets(lx, ly, lt, x0, y0, c0, s0))
+        near = np.flatnonzero(far == 0.0)
+        if near.size == speed.size:         # every game: no copies
+            outcomes = self._outcomes(p_paths, evader, speed, slice(None))
         else:
-            payoffs = self._brake_payoffs(
-                braking.outcomes(self.brake_rule, self.bodies,
-                                 self._pursuer_steps(p_paths, Prefixes.start(search.speed_mps),
-                                                     0),
-                                 _evader_steps(search.evader_paths[0], search.evader_speed_mps)),
-                targets, search.goal)
-        weights = search.weights
-        return (payoffs.mean(axis=1) if weights is None else payoffs @ weights[0]), self._first
+            count_e = ex.shape[1]
+            outcomes = braking.Outcomes(
+                np.full((speed.size, n, count_e), braking.CLEAR),
+                np.repeat(p_paths.x[..., -1:], count_e, axis=-1),
+                np.repeat(p_paths.y[..., -1:], count_e, axis=-1))
+            if near.size:
+                for whole, part in zip(outcomes, self._outcomes(p_paths, evader, speed, near)):
+                    whole[near] = part
+        payoffs = self._brake_payoffs(outcomes, targets, goal)
+        if n * ex.shape[1] > _DENSE_PAIRS // self.samples:
+            # Apart, `_payoffs` takes the float32 form at so many pairs: each game alone.
+            for g in np.flatnonzero(far):
+                payoffs[g] = self._payoffs(Paths(p_paths.x[g], p_paths.y[g], self._heading),
+                                           payoff_mod.Targets(targets.intercept_xy[g],
+                                                              targets.ball_xy[g]), goal[g])
+        weighted = [g for g, w in enumerate(weights) if w is not None]
+        if len(weighted) == speed.size:     # E's preference in every game
+            return np.matmul(payoffs, np.array([w[0] for w in weights])[:, :, None])[..., 0]
+        values = payoffs.mean(axis=-1)
+        if weighted:
+            rows_w = np.array([weights[g][0] for g in weighted])[:, :, None]
+            values[weighted] = np.matmul(payoffs[weighted], rows_w)[..., 0]
+        return values
+
+    def _outcomes(self, p_paths, evader, speed, games):
+        """`braking.outcomes` of the first step of the games `games` (an index) of P's paths
+        p_paths (G, 33, S), from its speeds now (G,) m/s, against E's `evader`."""
+        return braking.outcomes(
+            self.brake_rule, self.bodies,
+            braking.PursuerSteps(p_paths.x[games], p_paths.y[games], p_paths.cos, p_paths.sin,
+                                 p_paths.speed_mps[games], p_paths.run_m[games], 0.0, 0.0, 1.0,
+                                 0.0, speed[games, None]),
+            braking.EvaderSteps(*(v[games] for v in evader[:4]), evader.speed_mps[games]))
+
+    def _moved_targets(self, lx, ly, lt, x0, y0, c0, s0):
+        """E's Targets after its first step (every virtual action), in P's frame, (G, E, 2)
+        each, as `_first_targets` works them out: in E's own frame (lx, ly, lt: E's local
+        samples, (G, E, S) and (E, S)), then moved to E's start (x0, y0 m, and the cos c0 and
+        sin s0 of its heading, (G,))."""
+        ends = Paths(lx[..., -1], ly[..., -1], np.broadcast_to(lt[..., -1], lx.shape[:-1]))
+        local = self._targets(ends)
+        local = np.concatenate([local.intercept_xy, local.ball_xy], axis=-2)
+        rotation = np.empty((c0.size, 2, 2))        # [[c, s], [-s, c]] per game
+        rotation[:, 0, 0], rotation[:, 0, 1] = c0, s0
+        rotation[:, 1, 0], rotation[:, 1, 1] = -s0, c0
+        moved = np.matmul(local, rotation)
+        moved[..., 0] += x0[:, None]
+        moved[..., 1] += y0[:, None]
+        half = moved.shape[1] // 2
+        return payoff_mod.Targets(moved[:, :half], moved[:, half:])
 
     def _brake_payoffs(self, outcomes, targets, goal):
         """Each pair's single payoff by the brake rule: 1 for a capture, 0 for P's fault, else
@@ -568,21 +727,13 @@ class LegalPlanner(planner.PlannerBase):
 
     def _first_targets(self, e_start, local):
         """E's targets after its first step (every virtual action) from e_start (a pose in P's
-        frame), local E's first step in its own frame (`_evader_local`): worked out there
-        (once, at E's top speed), then moved."""
-        top_speed = local is self._e_local
-        local_targets = self._local_targets if top_speed else None
-        if local_targets is None:
-            targets = self._targets(local.ends())
-            local_targets = np.concatenate([targets.intercept_xy, targets.ball_xy])
-            if top_speed:
-                self._local_targets = local_targets
+        frame), local E's first step in its own frame (`_evader_local`): worked out there,
+        then moved (`_moved_targets`)."""
         t0 = float(e_start.theta[0])
-        c, s = math.cos(t0), math.sin(t0)
-        moved = local_targets @ np.array([[c, s], [-s, c]])
-        moved += (float(e_start.x[0]), float(e_start.y[0]))
-        half = moved.shape[0] // 2
-        return payoff_mod.Targets(moved[:half], moved[half:])
+        moved = self._moved_targets(local.x[None], local.y[None], local.theta, e_start.x,
+                                    e_start.y, np.array([math.cos(t0)]),
+                                    np.array([math.sin(t0)]))
+        return payoff_mod.Targets(moved.intercept_xy[0], moved.ball_xy[0])
 
     def _reachable(self, e_start, speed_mps):
         """The first step's samples (a slice) at which P, at the origin now, and E, at e_start
@@ -710,7 +861,10 @@ class LegalPlanner(planner.PlannerBase):
 
     def _best(self, values, sequences):
         n = self.pursuer_actions_rad_s.size
-        digits, value = decision.choose(values, sequences, n, self.horizon)
+        return self._plan_of(*decision.choose(values, sequences, n, self.horizon))
+
+    def _plan_of(self, digits, value):
+        """The Plan of the chosen sequence (its digits) and its value."""
         first = digits[0]
         return decision.Plan(first, float(self.pursuer_actions_rad_s[first]), digits, value,
                              float(self.action_speeds_mps[first]))

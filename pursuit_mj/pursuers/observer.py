@@ -17,6 +17,7 @@ import typing
 import numpy as np
 
 from pursuit_mj.game import scenario
+from pursuit_mj.pursuers.steps import FilterCall, run_steps
 
 REQUIRED_KEYS = ("pursuer_pose", "evader_pose", "evader_pose_fresh", "evader_pose_delay",
                  "ball_position", "ball_position_fresh", "ball_position_delay",
@@ -25,26 +26,31 @@ REQUIRED_KEYS = ("pursuer_pose", "evader_pose", "evader_pose_fresh", "evader_pos
 
 def default_evader_filter():
     """The shipped E filter: estimation's CTRV IMM (two UKFs, low and high turn-rate noise) at
-    the control period, assuming the task's default vision noise (scenario's sigmas). Of the
+    the control period, assuming the task's default vision noise (scenario's sigmas), as a
+    track of a batch filter (`estimation.batch_filters.BatchTrack`: alone a batch of one, in
+    lockstep a row of the games' shared batch; the numbers of filterpy's `filters.make(
+    "ctrv_imm", ...)`, which it runs where the view comes late). Of the
     filters, the IMM is the one that meets the manoeuvring targets (omega RMSE under half the
     finite difference's, identification >= 80 %, NEES <= 10 at sigma 0.03, on segments of 1.5 s
     and longer: tests/test_estimation_manoeuvring.py) and identifies more of E's actions in the
     game, at several times the single UKF's cost a cycle (the README's estimation table has the
     measured figures; `filters.make("ctrv_ukf", ...)` remains one argument away)."""
-    from estimation import filters, noise
-    return filters.make("ctrv_imm", dt=scenario.CONTROL_PERIOD_S,
-                        measurement_noise=noise.GaussianPose(scenario.OBSERVATION_SIGMA_XY_M,
-                                                             scenario.OBSERVATION_SIGMA_THETA_RAD))
+    from estimation import batch_filters, noise
+    return batch_filters.BatchTrack(
+        "ctrv_imm", dt=scenario.CONTROL_PERIOD_S,
+        measurement_noise=noise.GaussianPose(scenario.OBSERVATION_SIGMA_XY_M,
+                                             scenario.OBSERVATION_SIGMA_THETA_RAD))
 
 
 def default_ball_filter():
     """The shipped ball filter: estimation's rolling-ball Kalman filter with the game's
-    deceleration."""
-    from estimation import filters, noise
-    return filters.make("ball", dt=scenario.CONTROL_PERIOD_S,
-                        measurement_noise=noise.GaussianPose(scenario.OBSERVATION_SIGMA_XY_M,
-                                                             scenario.OBSERVATION_SIGMA_THETA_RAD),
-                        deceleration_mps2=scenario.BALL_DECELERATION_MPS2)
+    deceleration, as a track of a batch filter (as `default_evader_filter`)."""
+    from estimation import batch_filters, noise
+    return batch_filters.BatchTrack(
+        "ball", dt=scenario.CONTROL_PERIOD_S,
+        measurement_noise=noise.GaussianPose(scenario.OBSERVATION_SIGMA_XY_M,
+                                             scenario.OBSERVATION_SIGMA_THETA_RAD),
+        deceleration_mps2=scenario.BALL_DECELERATION_MPS2)
 
 
 def default_identify(omega_rad_s, virtual_actions_rad_s):
@@ -83,6 +89,10 @@ class View(typing.NamedTuple):
 class Observer:
     """Runs P's two filters on each observation and names E's observed virtual action.
 
+    `steps(observation, first)` is the work as a generator of the filter calls it needs
+    (`pursuers.steps`), so that lockstep runs the calls of many games together, in batch calls
+    of their tracks.
+
     The factories are called once, at the first game; every game after starts new tracks on
     the same filters with their `reset(z0)` (a filter's reset starts a track afresh: a new
     filter costs about half a millisecond, as much as a game's reset).
@@ -120,7 +130,13 @@ class Observer:
     def update(self, observation, first):
         """The View after this cycle's observation (dict of arrays as the task gives);
         first: True on a game's first step (the filters restart)."""
-        check_observation(observation)
+        return run_steps(self.steps(observation, first))
+
+    def steps(self, observation, first, keys=REQUIRED_KEYS):
+        """`update`'s work as a generator: it yields each filter call it needs (a
+        `steps.FilterCall`), is sent that call's result, and returns the View. `update` runs
+        the calls one by one; lockstep runs those of many games together."""
+        check_observation(observation, keys)
         z_e = np.asarray(observation["evader_pose"], dtype=float)
         z_b = np.asarray(observation["ball_position"], dtype=float)[:2]
         fresh_e = bool(observation["evader_pose_fresh"][0] > 0.5)
@@ -134,25 +150,25 @@ class Observer:
                 self._evader = self._make_evader_filter()
                 self._ball = self._make_ball_filter()
             self._tracking = True
-            self.evader_estimate = self._evader.reset(z_e, delay_cycles=delay_e)
+            self.evader_estimate = yield FilterCall(self._evader, "reset", z_e, delay_e)
             self._evader_mean = _mean(self.evader_estimate,
                                       np.r_[z_e, scenario.EVADER_SPEED_MPS, 0.0])
-            self._ball_mean = _mean(self._ball.reset(z_b, delay_cycles=delay_b),
+            self._ball_mean = _mean((yield FilterCall(self._ball, "reset", z_b, delay_b)),
                                     np.r_[z_b, 0.0, 0.0])
             if not has_ball:
-                self._restart_ball(z_b, delay_b)
+                yield from self._restart_ball(z_b, delay_b)
         else:
-            estimate = self._evader.update(z_e if fresh_e else None,
-                                           delay_cycles=delay_e if fresh_e else 0)
+            estimate = yield FilterCall(self._evader, "update", z_e if fresh_e else None,
+                                        delay_e if fresh_e else 0)
             self.evader_estimate = estimate if estimate is not None else self.evader_estimate
             self._evader_mean = _mean(estimate, self._evader_mean)
             # While E dribbles, E's filter is P's view of the ball too, and the ball's filter
             # restarts at the shot: tracking the ball before then would be dead work.
             if self._had_ball and not has_ball:
-                self._restart_ball(z_b, delay_b)
+                yield from self._restart_ball(z_b, delay_b)
             elif not has_ball:
-                estimate = self._ball.update(z_b if fresh_b else None,
-                                             delay_cycles=delay_b if fresh_b else 0)
+                estimate = yield FilterCall(self._ball, "update", z_b if fresh_b else None,
+                                            delay_b if fresh_b else 0)
                 self._ball_mean = _mean(estimate, self._ball_mean)
             if fresh_e:
                 observed = self._observed_action(float(self._evader_mean[4]))
@@ -179,12 +195,13 @@ class Observer:
         return best
 
     def _restart_ball(self, z_b, delay_b):
+        """The ball filter's restart at a shot (steps of `steps`)."""
         heading = float(self._evader_mean[2])
         velocity = self.shot_speed_mps * np.array([np.cos(heading), np.sin(heading)])
         try:
-            estimate = self._ball.reset(z_b, delay_cycles=delay_b, velocity_mps=velocity)
+            estimate = yield FilterCall(self._ball, "reset", z_b, delay_b, velocity)
         except TypeError:       # a ball filter without a velocity prior
-            estimate = self._ball.reset(z_b, delay_cycles=delay_b)
+            estimate = yield FilterCall(self._ball, "reset", z_b, delay_b)
         self._ball_mean = _mean(estimate, np.r_[z_b, velocity])
 
 
@@ -246,14 +263,33 @@ class ObservingPursuer:
         self.observer.reset()
         self.last_decision = None
 
+    def __call__(self, timestep):
+        """P's wheel angular velocities (2,) rad/s for this TimeStep: its `steps`, each call
+        made as it is asked for."""
+        if type(self).steps is ObservingPursuer.steps:
+            raise NotImplementedError(f"{type(self).__name__} defines neither steps(timestep) "
+                                      f"nor __call__(timestep)")
+        return run_steps(self.steps(timestep))
+
+    def steps(self, timestep):
+        """This cycle's work as a generator of the calls it needs (`pursuers.steps`), giving
+        the wheel command: what a policy defines. A policy that defines only `__call__` is
+        called as it is here, its calls made alone (lockstep shares none of them)."""
+        return self(timestep)
+        yield       # a generator
+
     def observe(self, timestep):
         """The View of this TimeStep, and P's pose (3,); raises KeyError naming a missing key."""
+        return run_steps(self.observe_steps(timestep))
+
+    def observe_steps(self, timestep):
+        """`observe` as steps (`yield from` it in a policy's `steps`)."""
         observation = timestep.observation
         check_observation(observation, who=f"the {self.name} pursuer")
         first = bool(timestep.first())
         if first:
             self._start_game()
-        view = self.observer.update(observation, first)
+        view = yield from self.observer.steps(observation, first)
         return view, np.asarray(observation["pursuer_pose"], dtype=float)[:3]
 
     def _start_game(self):

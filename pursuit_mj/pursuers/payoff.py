@@ -10,6 +10,8 @@
 The features are `pursuit_mj.game.features`' own. `Payoff.outer` works out the same J for every pair
 of P's and E's predicted states at once, arranged for speed (one small matrix product gives d1^2,
 the position along the shooting line and the distance across it); tests hold it to the features.
+`evader_targets` and `Payoff.pairwise_scaled` (with `at_points_scaled`) also take a leading axis
+of games, each game's numbers those it has alone.
 """
 
 import typing
@@ -29,14 +31,14 @@ class Targets(typing.NamedTuple):
 
 
 def evader_targets(states, front_face_m, dribbler_offset_m, zone=None):
-    """Targets of a dribbling E at states (N, 3) (x m, y m, theta rad): `zone` (a
-    `CaptureZone`, None for the scenario's) starts at E's front face, front_face_m ahead; the
-    ball sits dribbler_offset_m ahead of E's centre."""
-    x, y, t = states[:, 0], states[:, 1], states[:, 2]
+    """Targets of a dribbling E at states (N, 3) (x m, y m, theta rad; or (..., N, 3), each
+    (..., N, 2)): `zone` (a `CaptureZone`, None for the scenario's) starts at E's front face,
+    front_face_m ahead; the ball sits dribbler_offset_m ahead of E's centre."""
+    x, y, t = states[..., 0], states[..., 1], states[..., 2]
     ix, iy = features.intercept_point(x, y, t, front_face_m, zone)
     c, s = np.cos(t), np.sin(t)
-    return Targets(np.stack([ix, iy], axis=1),
-                   np.stack([x + dribbler_offset_m * c, y + dribbler_offset_m * s], axis=1))
+    return Targets(np.stack([ix, iy], axis=-1),
+                   np.stack([x + dribbler_offset_m * c, y + dribbler_offset_m * s], axis=-1))
 
 
 def ball_targets(states, zone=None):
@@ -143,13 +145,16 @@ class Payoff:
         """(A, N) single payoffs J, float64, for P's points p (A, 2) against the intercepting
         points and ball points (N, 2) and the goal's centre (2,), all relative to one origin
         and divided by k: `outer_parts`' payoff in whole-array broadcasts, which for one
-        step of the tree (A = N = 11) costs half as many numpy calls."""
-        return self.at_points_scaled(p[:, 0:1], p[:, 1:2], intercept, ball, goal)
+        step of the tree (A = N = 11) costs half as many numpy calls. Leading axes (games:
+        p (..., A, 2), the targets (..., N, 2), goal (..., 2)) give (..., A, N), each game's
+        the numbers it has alone."""
+        return self.at_points_scaled(p[..., 0:1], p[..., 1:2], intercept, ball, goal)
 
     def at_points_scaled(self, px, py, intercept, ball, goal):
         """(A, N) single payoffs J, float64, for P at (px, py) (each broadcast to (A, N): one
         point per P path, or one per pair) against the intercepting points and ball points
-        (N, 2) and the goal's centre (2,), all relative to one origin and divided by k."""
+        (N, 2) and the goal's centre (2,), all relative to one origin and divided by k.
+        Leading axes as `pairwise_scaled`'s: px, py broadcast to (..., A, N)."""
         near, line = self.terms_at_points_scaled(px, py, intercept, ball, goal)
         w1, w2 = self.weights
         return w1 * near + w2 * line
@@ -157,12 +162,14 @@ class Payoff:
     def terms_at_points_scaled(self, px, py, intercept, ball, goal):
         """(exp(-d1 / k), exp(-d2 / k)), each (A, N) float64: `at_points_scaled`'s two terms
         before their weights (a team takes each from its nearer pursuer)."""
-        d1 = np.hypot(px - intercept[:, 0], py - intercept[:, 1])
+        # Each target's numbers on an axis of their own, P's along the one before it.
+        d1 = np.hypot(px - intercept[..., None, :, 0], py - intercept[..., None, :, 1])
         u, length = _shooting_lines(ball, goal)
-        qx, qy = px - ball[:, 0], py - ball[:, 1]                   # (A, N): P from the ball
-        along = qx * u[:, 0] + qy * u[:, 1]
-        across = qx * u[:, 1] - qy * u[:, 0]
-        beyond = np.maximum(np.maximum(-along, along - length), 0.0)
+        ux, uy = u[..., None, :, 0], u[..., None, :, 1]
+        qx, qy = px - ball[..., None, :, 0], py - ball[..., None, :, 1]    # P from the ball
+        along = qx * ux + qy * uy
+        across = qx * uy - qy * ux
+        beyond = np.maximum(np.maximum(-along, along - length[..., None, :]), 0.0)
         return np.exp(-d1), np.exp(-np.hypot(beyond, across))
 
     def outer(self, p_xy, targets, dtype=np.float64):
@@ -176,15 +183,15 @@ class Payoff:
 
 def _shooting_lines(ball, goal):
     """(u, length): the unit direction (N, 2) and the length (N,) of each shooting line, from
-    the ball points (N, 2) to the goal's centre (2,). A ball on the goal's centre makes the
-    segment a point: length 0 and u = (1, 0), where any unit direction gives the distance to
-    that point."""
-    u = goal - ball
-    length = np.hypot(u[:, 0], u[:, 1])
+    the ball points (N, 2) to the goal's centre (2,) (leading axes: ball (..., N, 2), goal
+    (..., 2)). A ball on the goal's centre makes the segment a point: length 0 and u = (1, 0),
+    where any unit direction gives the distance to that point."""
+    u = np.asarray(goal)[..., None, :] - ball
+    length = np.hypot(u[..., 0], u[..., 1])
     if length.all():
-        u /= length[:, None]
+        u /= length[..., None]
     else:
         zero = length == 0.0
         u[zero] = (1.0, 0.0)
-        u /= np.where(zero, 1.0, length)[:, None]
+        u /= np.where(zero, 1.0, length)[..., None]
     return u, length

@@ -1,10 +1,14 @@
-"""What every predictive planner shares: the search's settings, the capture zone it plans on and
-the check of E's preference table.
+"""What every predictive planner shares: the search's settings, the capture zone it plans on,
+the check of E's preference table, and `plan_together`, the plans of many games at once.
 
 The paper's form (`decision.Planner`: P at its constant speed, 11 turn rates) and the legal form
 (`legal.LegalPlanner`: speeds x turn rates, P's body and the foul rules) differ in what they
 predict and how they score a pair of paths; the skeleton below is written once for both.
 """
+
+import collections
+import collections.abc
+import inspect
 
 import numpy as np
 
@@ -24,6 +28,64 @@ def check_horizon(horizon):
         raise ValueError(f"horizon must be an integer in 1 ... 4 (prediction steps), "
                          f"got {horizon!r}")
     return int(horizon)
+
+
+def call_type(plan):
+    """A namedtuple class of the arguments of the method `plan` (after self), in its order and
+    with its defaults: calling it with one call's keyword arguments binds them as the call
+    would (a TypeError naming a missing or unknown one)."""
+    parameters = list(inspect.signature(plan).parameters.values())[1:]
+    return collections.namedtuple(
+        "PlanCall", [p.name for p in parameters],
+        defaults=[p.default for p in parameters if p.default is not p.empty])
+
+
+def plan_together(calls):
+    """The Plans of calls, a list of (planner, kwargs) pairs, kwargs the keyword arguments of
+    one `planner.plan(**kwargs)`: the list `[planner.plan(**kwargs) for planner, kwargs in
+    calls]` gives, worked out together where the planners can (`_together_key`: the calls
+    of one key go to the first one's `_plans_together`), each of the others alone. Raises
+    TypeError naming calls where it is not such a list; what a plan raises, as it would."""
+    pairs = _checked_calls(calls)
+    plans = [None] * len(pairs)
+    groups = {}
+    for index, (owner, kwargs) in enumerate(pairs):
+        bind = getattr(owner, "_Call", None)
+        call = None if bind is None else bind(**kwargs)
+        key = None if call is None else owner._together_key(call)
+        if key is None:
+            plans[index] = owner.plan(**kwargs)
+        else:
+            groups.setdefault(key, []).append((index, owner, call))
+    for members in groups.values():
+        together = members[0][1]._plans_together([(owner, call) for _, owner, call in members])
+        for (index, _, _), plan in zip(members, together):
+            plans[index] = plan
+    return plans
+
+
+def _checked_calls(calls):
+    """calls as a list of (planner, kwargs) pairs, or TypeError naming calls."""
+    if isinstance(calls, (str, bytes, collections.abc.Mapping)) or not isinstance(
+            calls, collections.abc.Iterable):
+        raise TypeError(f"calls must be a list of (planner, kwargs) pairs, got "
+                        f"{type(calls).__name__}")
+    pairs = list(calls)
+    for index, item in enumerate(pairs):
+        if not (isinstance(item, (tuple, list)) and len(item) == 2
+                and callable(getattr(item[0], "plan", None))
+                and isinstance(item[1], collections.abc.Mapping)):
+            what = (f"({', '.join(type(v).__name__ for v in item)})"
+                    if isinstance(item, (tuple, list)) else type(item).__name__)
+            raise TypeError(f"calls[{index}] must be a (planner, kwargs) pair: a planner "
+                            f"with a plan method and a dict of its keyword arguments, got "
+                            f"{what}")
+    return pairs
+
+
+def is_expected(aggregate):
+    """Whether aggregate is "expected" (without raising for any other object)."""
+    return isinstance(aggregate, str) and aggregate == "expected"
 
 
 def check_aggregate(aggregate):
@@ -70,6 +132,19 @@ class PlannerBase:
 
     def _zone_changed(self):
         """Drops what was worked out for the zone planned on so far (subclasses)."""
+
+    # The calls of `plan_together` (subclasses that work some out together override both).
+    _Call = None
+
+    def _together_key(self, call):
+        """The key of the calls whose plans `_plans_together` works out with this one's
+        (`call`: a `_Call`), everything about the planner that plan reads in it; None: the
+        call is planned alone."""
+        return None
+
+    def _plans_together(self, members):
+        """The Plans of members [(planner, _Call)] of one `_together_key`, in order."""
+        raise NotImplementedError
 
     def _check_probabilities(self, probabilities, rows=None):
         """E's preference (rows, virtual actions) as an array of the planner's dtype; rows None:

@@ -21,6 +21,7 @@ import numpy as np
 
 from pursuit_mj.game import scenario, situations
 from pursuit_mj.pursuers import decision, legal as legal_mod, observer, payoff
+from pursuit_mj.pursuers import steps as steps_mod
 from pursuit_mj.pursuers.preference import PreferenceTable
 
 _SITUATION_HISTORY = 16     # cycles of situations kept, for delayed measurements
@@ -159,9 +160,10 @@ class PredictivePursuer(observer.ObservingPursuer):
         self._history.append(situation)
         return observed
 
-    def __call__(self, timestep):
-        """P's wheel angular velocities (2,) rad/s for this TimeStep."""
-        view, pose = self.observe(timestep)
+    def steps(self, timestep):
+        """This cycle as steps (`pursuers.steps`), giving P's wheel angular velocities (2,)
+        rad/s."""
+        view, pose = yield from self.observe_steps(timestep)
         if self.legal:
             self.speed_now_mps = float(timestep.observation["pursuer_velocity"][0])
             self.evader_speed_now_mps = float(view.evader[3])
@@ -169,10 +171,11 @@ class PredictivePursuer(observer.ObservingPursuer):
         if view.has_ball:
             situation = situations.situation_of(self.partition, pose, view.evader)
             observed = self.learn(situation, view)
-            plan = self.decide(pose, view, situation)
+            plan = yield self.plan_call(pose, view, situation)
         else:
             self._history.clear()
-            plan = self.planner.plan_ball(pose, view.ball, **self._own, **self._body(view))
+            plan = yield steps_mod.PlanCall(self.planner, "plan_ball", (pose, view.ball),
+                                            {**self._own, **self._body(view)})
         self._had_ball = view.has_ball
         self.last_decision = observer.Decision(plan.action, plan.omega_rad_s, situation,
                                                observed, plan.value)
@@ -183,8 +186,14 @@ class PredictivePursuer(observer.ObservingPursuer):
     def decide(self, pursuer_pose, view, situation=None):
         """The Plan against a dribbling E, P at pursuer_pose, from P's View of E (situation:
         the one now, if sorted already)."""
-        return self.planner.plan(pursuer_pose, view.evader[:3], self._preferences,
-                                 situation=situation, **self._own)
+        return self.plan_call(pursuer_pose, view, situation).run()
+
+    def plan_call(self, pursuer_pose, view, situation=None):
+        """`decide`'s plan as a `steps.PlanCall`: what a policy changes to weigh E's actions
+        its own way."""
+        return steps_mod.PlanCall(self.planner, "plan", (pursuer_pose, view.evader[:3]),
+                                  {"probabilities": self._preferences, "situation": situation,
+                                   **self._own})
 
 
 class SelfAdaptivePursuer(PredictivePursuer):
@@ -217,8 +226,9 @@ class EqualPreferencePursuer(PredictivePursuer):
 
     name = "equal_preference"
 
-    def decide(self, pursuer_pose, view, situation=None):
-        return self.planner.plan(pursuer_pose, view.evader[:3], None, **self._own)
+    def plan_call(self, pursuer_pose, view, situation=None):
+        return steps_mod.PlanCall(self.planner, "plan", (pursuer_pose, view.evader[:3]),
+                                  {"probabilities": None, **self._own})
 
 
 class MinimaxPursuer(PredictivePursuer):
@@ -226,9 +236,9 @@ class MinimaxPursuer(PredictivePursuer):
 
     name = "minimax"
 
-    def decide(self, pursuer_pose, view, situation=None):
-        return self.planner.plan(pursuer_pose, view.evader[:3], None, aggregate="minimax",
-                                 **self._own)
+    def plan_call(self, pursuer_pose, view, situation=None):
+        return steps_mod.PlanCall(self.planner, "plan", (pursuer_pose, view.evader[:3]),
+                                  {"probabilities": None, "aggregate": "minimax", **self._own})
 
 
 class OraclePursuer(PredictivePursuer):
@@ -255,15 +265,17 @@ class OraclePursuer(PredictivePursuer):
         state = task.game_state(self.env.physics)
         return copy.deepcopy(task.evader)(state)
 
-    def decide(self, pursuer_pose, view, situation=None):
+    def plan_call(self, pursuer_pose, view, situation=None):
         command = self.next_command()
         self.last_command = command
         if command.shoot:
             heading = float(view.evader[2])
             ball = np.r_[view.ball[:2],
                          scenario.SHOT_SPEED_MPS * np.array([np.cos(heading), np.sin(heading)])]
-            return self.planner.plan_ball(pursuer_pose, ball, **self._own, **self._body(view))
+            return steps_mod.PlanCall(self.planner, "plan_ball", (pursuer_pose, ball),
+                                      {**self._own, **self._body(view)})
         omega = float(np.clip(command.omega, -scenario.EVADER_MAX_OMEGA_RAD_S,
                               scenario.EVADER_MAX_OMEGA_RAD_S))
-        return self.planner.plan(pursuer_pose, view.evader[:3], None, evader_first_omega=omega,
-                                 **self._own)
+        return steps_mod.PlanCall(self.planner, "plan", (pursuer_pose, view.evader[:3]),
+                                  {"probabilities": None, "evader_first_omega": omega,
+                                   **self._own})

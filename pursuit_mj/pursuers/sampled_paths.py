@@ -160,9 +160,13 @@ class Frame:
 
     def pose(self, pose):
         """A world pose as a Paths pose in the frame."""
+        return Paths.pose(self.relative(pose))
+
+    def relative(self, pose):
+        """A world pose (x m, y m, theta rad) in the frame, as three floats."""
         dx, dy = float(pose[0]) - self.x, float(pose[1]) - self.y
-        return Paths.pose((self.c * dx + self.s * dy, self.c * dy - self.s * dx,
-                            float(pose[2]) - self.theta))
+        return (self.c * dx + self.s * dy, self.c * dy - self.s * dx,
+                float(pose[2]) - self.theta)
 
     def world(self, poses):
         """(x, y, theta) world arrays of poses (a Paths without samples) in the frame."""

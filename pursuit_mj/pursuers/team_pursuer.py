@@ -63,8 +63,9 @@ class SelfAdaptiveTeam(predictive.PredictivePursuer):
         self.planner = team.TeamPlanner(teammate_weight, solo=self.planner)
         self.speeds_now_mps = (0.0,) * team.TEAM_SIZE
 
-    def __call__(self, timestep):
-        """(2, 2) wheel angular velocities (rad/s): P0's (left, right), then P1's."""
+    def steps(self, timestep):
+        """This cycle as steps (`pursuers.steps`), giving the (2, 2) wheel angular velocities
+        (rad/s): P0's (left, right), then P1's."""
         observation = timestep.observation
         observer.check_observation(observation, OBSERVATION_KEYS, who=f"the {self.name} team")
         first = bool(timestep.first())
@@ -72,8 +73,8 @@ class SelfAdaptiveTeam(predictive.PredictivePursuer):
             self._start_game()
         # The Observer reads E's and the ball's entries only; its key check also asks for a
         # pursuer_pose, which here is P0's.
-        view = self.observer.update({**observation,
-                                     "pursuer_pose": observation["pursuer_0_pose"]}, first)
+        view = yield from self.observer.steps(
+            {**observation, "pursuer_pose": observation["pursuer_0_pose"]}, first)
         poses = np.stack([np.asarray(observation[f"pursuer_{i}_pose"], dtype=float)[:3]
                           for i in range(team.TEAM_SIZE)])
         self.speeds_now_mps = tuple(float(observation[f"pursuer_{i}_velocity"][0])

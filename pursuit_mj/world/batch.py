@@ -52,6 +52,7 @@ class BatchWorld:
         self._ball_qpos, self._ball_dof = int(model.jnt_qposadr[root]), int(model.jnt_dofadr[root])
         self._ball_radius_m = float(model.geom("ball").size[0])
         self._ball_touch_sensor = int(model.sensor_adr[model.sensor("ball_contact").id])
+        self._views = _StepViews(batch, self._ball_touch_sensor)
         self._dribble_eq = model.equality("dribble").id
         self._dribbler_site = model.site("evader_dribbler").id
         self._dribbler_offset_m = float(model.site("evader_dribbler").pos[0])
@@ -117,24 +118,10 @@ class BatchWorld:
         every few steps while it rolls free, every step near the stop or in contact), a held
         ball none; the rows step together up to the next row's update of its force."""
         _check_count("nstep", nstep, 1)
-        resistance, batch, xfrc = self._resistance, self._batch, self._xfrc
-        held = self.dribbling()   # only the row operations, between cycles, change it
-        free = self._all_rows[~held]
-        resistance.clear_rows(xfrc, self._all_rows[held])
-        hold = np.zeros(self.n, dtype=int)
-        remaining = int(nstep)
-        while remaining > 0:
-            hold[held] = remaining
-            due = free[hold[free] == 0]
-            if due.size:
-                speed = resistance.apply_rows(self._qvel, xfrc, due)
-                touching = self._sensordata[due, self._ball_touch_sensor] > 1.0
-                hold[due] = np.where(touching | (speed < self._hold_margin_mps), 1,
-                                     min(remaining, ball.HOLD_STEPS))
-            steps = int(hold.min())
-            batch.step(nstep=steps)
-            remaining -= steps
-            hold -= steps
+        rows = self._all_rows
+        touching = self._sensordata[:, self._ball_touch_sensor] > 1.0
+        step_rows(self._batch, self._views, rows, self.dribbling(), touching,
+                  [(self._resistance, rows)], np.full(self.n, self._hold_margin_mps), nstep)
 
     # Row operations ------------------------------------------------------------------------
 
@@ -200,6 +187,182 @@ class BatchWorld:
                 and 0 <= row < self.n):
             raise ValueError(f"row must be an int from 0 to {self.n - 1}, got {row!r}")
         return int(row)
+
+
+class Lockstep:
+    """Many `physics.Physics` (a game's each, 1-v-1 or team) stepped together through one
+    `mujoco.batch.Batch`: `step(nstep, indices)` does for each listed physics what its
+    `physics.step(nstep)` does, to the last bit, with one batch call for all of them.
+
+    Each physics keeps its own MjData, on which its task reads and writes as ever; a step copies
+    each listed physics's integration state (`mjSTATE_INTEGRATION`: time, qpos, qvel, warm
+    start, controls, applied forces, equality flags, sensor histories) into its row, steps the
+    rows, and copies each row's whole MjData back (`Batch.get_data`, about 9 us a row), then
+    records the robots' contacts where the physics watches them. Each row runs its physics's
+    own model (`Batch.set_models`, set again on every step, as the contact rules change a
+    model's masks) and its own ball resistance. The physics must share one layout (the same
+    number of pursuers); a `substep_observer` (video frames between cycles) is not stepped
+    here: `step` refuses it. `nthread` threads step the rows (0: all CPUs; the results do not
+    depend on it)."""
+
+    _FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_applied",
+               "xfrc_applied", "eq_active", "mocap_pos", "mocap_quat", "userdata",
+               "plugin_state", "history")
+
+    def __init__(self, physics_list, nthread=1):
+        physics_list = list(physics_list)
+        if not physics_list:
+            raise ValueError("physics_list must hold one or more Physics, got none")
+        _check_count("nthread", nthread, 0)
+        first = physics_list[0]
+        self.physics = physics_list
+        self._layout = layout(first.model.ptr)
+        for index, other in enumerate(physics_list):
+            self._check_layout(other, f"physics_list[{index}]")
+        self.n = len(physics_list)
+        self._batch = batch = mujoco.batch.Batch(first.model.ptr, self.n, int(nthread),
+                                                 persistent=True)
+        self._fields = [(batch.bind(name), name) for name in self._FIELDS]
+        self._touch_sensor = first._ball_touch_sensor
+        self._views = _StepViews(batch, self._touch_sensor)
+        self._margins = np.array([p._resistance.hold_margin_mps(p.model.ptr.opt.timestep)
+                                  for p in physics_list])
+        self._history_steps = first._history_steps
+
+    def assign(self, row, physics):
+        """Row `row` steps `physics` from now on (a game of another chain); it must have the
+        batch's layout."""
+        if not (isinstance(row, numbers.Integral) and 0 <= row < self.n):
+            raise ValueError(f"row must be an int from 0 to {self.n - 1}, got {row!r}")
+        self._check_layout(physics, f"the physics for row {row}")
+        self.physics[row] = physics
+        self._margins[row] = physics._resistance.hold_margin_mps(physics.model.ptr.opt.timestep)
+
+    def _check_layout(self, physics, what):
+        if layout(physics.model.ptr) != self._layout:
+            raise ValueError(
+                f"{what} has another layout than the batch's (robots {physics.robot_names} "
+                f"against {self.physics[0].robot_names}): a lockstep batch holds games of one "
+                f"scene, as many pursuers in each")
+
+    def step(self, nstep, indices=None):
+        """Advances the physics listed by `indices` (all where None) `nstep` physics steps,
+        each as its own `step(nstep)` would. Gives {index: error} for the physics whose state
+        turned invalid (dm_control's PhysicsError, which their own `step` raises); the others
+        are stepped all the same."""
+        _check_count("nstep", nstep, 1)
+        rows = self._indices(indices)
+        if rows.size == 0:
+            return {}
+        listed = [self.physics[row] for row in rows.tolist()]
+        for row, physics in zip(rows.tolist(), listed):
+            if physics.substep_observer is not None:
+                raise ValueError(f"physics {row} has a substep_observer (frames between "
+                                 f"cycles): step it alone, with its own step()")
+        watched = any(p.watch_robot_contact for p in listed)
+        if watched and nstep > self._history_steps:    # as Physics.step: within the histories
+            failed = {}
+            for start in range(0, nstep, self._history_steps):
+                failed.update(self.step(min(self._history_steps, nstep - start),
+                                        [row for row in rows.tolist() if row not in failed]))
+            return failed
+        self._batch.set_models([p.model.ptr for p in self.physics])
+        held = np.empty(rows.size, dtype=bool)
+        touching = np.empty(rows.size, dtype=bool)
+        groups = {}
+        for i, (row, physics) in enumerate(zip(rows.tolist(), listed)):
+            data = physics.data.ptr
+            for view, name in self._fields:
+                view[row] = getattr(data, name)
+            held[i] = physics.dribbling
+            touching[i] = physics._sensordata[self._touch_sensor] > 1.0
+            resistance = physics._resistance     # alike resistances act as one
+            key = (resistance.force_n, resistance.fade_speed_mps, resistance.body_id,
+                   resistance.dof)
+            groups.setdefault(key, (resistance, []))[1].append(row)
+        resistances = [(resistance, np.array(members)) for resistance, members in groups.values()]
+        step_rows(self._batch, self._views, rows, held, touching, resistances, self._margins,
+                  nstep)
+        failed = {}
+        for row, physics in zip(rows.tolist(), listed):
+            try:
+                with physics.check_invalid_state():
+                    self._batch.get_data(row, physics.data.ptr)
+            except Exception as error:      # noqa: BLE001 - the other rows go on
+                self._batch.reset(ids=[row])    # the row's warnings start again at 0
+                failed[row] = error
+                continue
+            if physics.watch_robot_contact:
+                physics._record_robot_contacts(nstep)
+        return failed
+
+    def _indices(self, indices):
+        if indices is None:
+            return np.arange(self.n)
+        rows = np.asarray(indices)
+        if rows.ndim != 1 or (rows.size and (rows.dtype.kind not in "iu" or rows.min() < 0
+                                             or rows.max() >= self.n)):
+            raise ValueError(f"indices must be a sequence of ints from 0 to {self.n - 1}, got "
+                             f"{indices!r}")
+        return rows.astype(int)
+
+
+def layout(model):
+    """The sizes of an MjModel that the rows of one batch must share (a tuple)."""
+    return (model.nq, model.nv, model.nu, model.nbody, model.nsensordata, model.nhistory,
+            model.neq)
+
+
+class _StepViews:
+    """The batch's views that `step_rows` reads and writes."""
+
+    def __init__(self, batch, touch_sensor):
+        self.qvel = batch.bind("qvel")
+        self.xfrc = batch.bind("xfrc_applied")
+        self.sensordata = batch.bind("sensordata")
+        self.touch_sensor = touch_sensor
+
+
+def step_rows(batch, views, rows, held, touching, resistances, margins_mps, nstep):
+    """Advances the batch's `rows` (int array) `nstep` physics steps on `Physics.step`'s
+    schedule of the ball's rolling resistance: a held ball (`held`, per row) gets no force; a
+    free one gets its force set again every few steps (`ball.HOLD_STEPS`), every step while it
+    touches something (`touching` at the start, the ball's sensor after) or rolls slower than
+    its row's margin (`margins_mps`, by batch row). `resistances`: (RollingResistance, its
+    batch rows) pairs. The rows step together up to the next row's update of its force."""
+    qvel, xfrc = views.qvel, views.xfrc
+    alone = len(resistances) == 1       # the usual batch: one resistance for every row
+    for resistance, members in resistances:
+        members_held = rows[held] if alone else members[np.isin(members, rows[held])]
+        if members_held.size:
+            resistance.clear_rows(xfrc, members_held)
+    free = ~held
+    hold = np.zeros(rows.size, dtype=int)
+    first = True
+    remaining = int(nstep)
+    ids = rows.tolist()
+    while remaining > 0:
+        hold[held] = remaining
+        due = np.flatnonzero(free & (hold == 0))
+        if due.size:
+            due_rows = rows[due]
+            speed = np.empty(due.size)
+            for resistance, members in resistances:
+                if alone:
+                    speed[:] = resistance.apply_rows(qvel, xfrc, due_rows)
+                    continue
+                mine = np.isin(due_rows, members)
+                if mine.any():
+                    speed[mine] = resistance.apply_rows(qvel, xfrc, due_rows[mine])
+            contact = (touching[due] if first else
+                       views.sensordata[due_rows, views.touch_sensor] > 1.0)
+            hold[due] = np.where(contact | (speed < margins_mps[due_rows]), 1,
+                                 min(remaining, ball.HOLD_STEPS))
+        steps = int(hold.min())
+        batch.step(ids=ids, nstep=steps)
+        first = False
+        remaining -= steps
+        hold -= steps
 
 
 def step_rate(n, cycles=20, dribble=True, nthread=0):

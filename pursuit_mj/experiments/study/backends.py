@@ -4,8 +4,10 @@
     for unit, rows, timings, kept in backend.run(units):   # in the order the units finish
         store.write_unit(rows, timings, run_id, kept)       # the parent is the only writer
 
-Each unit is played whole by one worker (`games.play_unit`), which sends its rows back; the
-results do not depend on the backend, the number of workers or the order of play. A worker
+Each unit is played whole by one worker, which sends its rows back; the results do not depend
+on the backend, the number of workers, the order of play or the lockstep. A worker takes a
+group of units and plays them in lockstep (`games.play_units`: up to `lockstep_rows` games at a
+time, their physics in one batch call a cycle); lockstep_rows=1 plays one game at a time. A worker
 process that dies (a crash in native code, the out-of-memory killer) fails only the chain it
 was playing: that chain's games are stored as failed with the reason and the rest go on.
 
@@ -24,6 +26,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pursuit_mj.experiments.study import games as games_mod
 
 NAMES = ("local", "ray")          # command.BACKENDS repeats them
+LOCKSTEP_ROWS = 16                # games a worker plays in lockstep, by default
 _DIED = ("the worker process died while playing this chain (a crash in native code or a "
          "signal); replayed alone, it died again")
 
@@ -34,6 +37,11 @@ class OtherCodeError(RuntimeError):
 
 
 def _play(unit, games, code_digest=None):
+    return _play_group([unit], games, code_digest, 1)[0]
+
+
+def _play_group(units, games, code_digest=None, lockstep_rows=1):
+    """Each unit's (rows, timings, kept), in the units' order."""
     if code_digest is not None:
         from pursuit_mj.experiments.study import provenance
 
@@ -43,7 +51,20 @@ def _play(unit, games, code_digest=None):
                 f"a worker (pid {os.getpid()}) runs code {own}, the study's games are played by "
                 f"code {code_digest}: install the same pursuit-mj sources, models and library "
                 "versions on every node, then run the study again to play what is missing")
-    return games_mod.play_unit(unit, games)
+    return games_mod.play_units(units, games, rows=lockstep_rows)
+
+
+def _groups(units, workers, lockstep_rows):
+    """The units in groups of at most `lockstep_rows`, and at least two groups a worker where
+    there are units enough (a worker waits for no one, and a group that fails takes little
+    with it)."""
+    size = max(1, min(lockstep_rows, -(-len(units) // (2 * workers))))
+    return [units[i:i + size] for i in range(0, len(units), size)]
+
+
+def _check_rows(lockstep_rows):
+    from pursuit_mj.game import lockstep
+    return lockstep.check_rows(lockstep_rows, "lockstep_rows")
 
 
 def _failed(unit, error):
@@ -60,31 +81,34 @@ def _warm(_):
     return os.getpid()
 
 
-def make(name, workers, address=None, games=None):
+def make(name, workers, address=None, games=None, lockstep_rows=None):
     """The backend called `name` (one of NAMES) with `workers` worker processes (for ray, the
     CPUs of a local cluster; a joined cluster uses its own); games: what plays a unit
-    (games.Games() by default)."""
+    (games.Games() by default); lockstep_rows: games a worker plays in lockstep
+    (LOCKSTEP_ROWS where None)."""
+    lockstep_rows = LOCKSTEP_ROWS if lockstep_rows is None else lockstep_rows
     if name == "local":
-        return LocalBackend(workers, games)
+        return LocalBackend(workers, games, lockstep_rows)
     if name == "ray":
-        return RayBackend(workers, address, games)
+        return RayBackend(workers, address, games, lockstep_rows)
     raise ValueError(f"unknown backend {name!r}; choose one of {', '.join(NAMES)}")
 
 
 class LocalBackend:
     """A pool of `workers` processes from the forkserver context (MuJoCo and fork do not mix
-    well). At most 2 x `workers` units are in flight (one running and one waiting per worker,
-    so that no worker waits for the parent), so that when a worker dies the suspects are few:
-    they are replayed one by one in a pool of their own to find the one that kills its
-    worker."""
+    well). At most 2 x `workers` groups of units are in flight (one running and one waiting per
+    worker, so that no worker waits for the parent), so that when a worker dies the suspects
+    are few: their units are replayed one by one in a pool of their own to find the one that
+    kills its worker."""
 
     name = "local"
 
-    def __init__(self, workers, games=None):
+    def __init__(self, workers, games=None, lockstep_rows=LOCKSTEP_ROWS):
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
         self.workers = workers
         self.games = games_mod.Games() if games is None else games
+        self.lockstep_rows = _check_rows(lockstep_rows)
         self._context = multiprocessing.get_context("forkserver")
         self._pool = None
 
@@ -108,7 +132,7 @@ class LocalBackend:
         (`start`) stays up for the next run until `close`; one started here closes at the end.
         code_digest: the code the units must be played by (see the module's text)."""
         owned = self._pool is None
-        pending = list(reversed(units))
+        pending = list(reversed(_groups(list(units), self.workers, self.lockstep_rows)))
         try:
             while pending:
                 self.start()
@@ -116,23 +140,25 @@ class LocalBackend:
                 try:
                     while pending or in_flight:
                         while pending and len(in_flight) < 2 * self.workers:
-                            unit = pending.pop()
-                            in_flight[self._pool.submit(_play, unit, self.games,
-                                                        code_digest)] = unit
+                            group = pending.pop()
+                            in_flight[self._pool.submit(_play_group, group, self.games,
+                                                        code_digest, self.lockstep_rows)] = group
                         done, _ = concurrent.futures.wait(
                             in_flight, return_when=concurrent.futures.FIRST_COMPLETED)
                         for future in done:
-                            unit = in_flight[future]
+                            group = in_flight[future]
                             try:
-                                result = future.result()
+                                results = future.result()
                             except (BrokenProcessPool, OtherCodeError):
                                 raise
                             except Exception as error:  # noqa: BLE001 - e.g. unpicklable
-                                result = _failed(unit, f"{type(error).__name__}: {error}")
+                                results = [_failed(unit, f"{type(error).__name__}: {error}")
+                                           for unit in group]
                             del in_flight[future]
-                            yield (unit, *result)
+                            for unit, result in zip(group, results):
+                                yield (unit, *result)
                 except BrokenProcessPool:
-                    suspects = list(in_flight.values())
+                    suspects = [unit for group in in_flight.values() for unit in group]
                     self._pool.shutdown(wait=True, cancel_futures=True)
                     self._pool = None
                     for unit in suspects:
@@ -154,17 +180,19 @@ class LocalBackend:
 
 
 class RayBackend:
-    """Ray tasks, one per unit (num_cpus=1, no retries: a retry would replay the same chain).
+    """Ray tasks, one per group of units (num_cpus=1, no retries: a retry would replay the
+    same chains).
     address (or the RAY_ADDRESS environment variable) joins an existing cluster; without one a
     local cluster of `workers` CPUs is started and shut down again. Needs the `cluster` extra
     (pip install .[cluster])."""
 
     name = "ray"
 
-    def __init__(self, workers, address=None, games=None):
+    def __init__(self, workers, address=None, games=None, lockstep_rows=LOCKSTEP_ROWS):
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
         self.workers = workers
+        self.lockstep_rows = _check_rows(lockstep_rows)
         self.address = address or os.environ.get("RAY_ADDRESS") or None
         self.games = games_mod.Games() if games is None else games
         self._started = False
@@ -199,15 +227,17 @@ class RayBackend:
         owned = not self._started
         self.start()
         try:
-            task = ray.remote(num_cpus=1, max_retries=0)(_play)
+            task = ray.remote(num_cpus=1, max_retries=0)(_play_group)
             games = ray.put(self.games)
-            refs = {task.remote(unit, games, code_digest): unit for unit in units}
+            workers = max(1, int(ray.cluster_resources().get("CPU", self.workers)))
+            refs = {task.remote(group, games, code_digest, self.lockstep_rows): group
+                    for group in _groups(list(units), workers, self.lockstep_rows)}
             while refs:
                 done, _ = ray.wait(list(refs), num_returns=1)
                 for ref in done:
-                    unit = refs.pop(ref)
+                    group = refs.pop(ref)
                     try:
-                        result = ray.get(ref)
+                        results = ray.get(ref)
                     except OtherCodeError as error:     # Ray raises the task's own class
                         for other in refs:
                             ray.cancel(other)
@@ -215,9 +245,10 @@ class RayBackend:
                         raise OtherCodeError(str(cause).splitlines()[0]) from None
                     except ray.exceptions.RayError as error:
                         first = str(error).splitlines()[0] if str(error) else ""
-                        result = _failed(
-                            unit, f"the Ray task died: {type(error).__name__}: {first}")
-                    yield (unit, *result)
+                        results = [_failed(unit, f"the Ray task died: {type(error).__name__}: "
+                                                 f"{first}") for unit in group]
+                    for unit, result in zip(group, results):
+                        yield (unit, *result)
         finally:
             if owned:
                 self.close()

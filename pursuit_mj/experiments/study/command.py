@@ -68,13 +68,16 @@ def _progress(total, initial, enabled, label="noise-study"):
 
 
 def run_study(study, out, workers=None, backend="local", force=False, address=None,
-              progress=True, games=None, report=None, label="noise-study", runner=None):
+              progress=True, games=None, report=None, label="noise-study", runner=None,
+              lockstep_rows=None):
     """Runs the study (a config.Study) into `out` and writes its report; gives a StudyRun.
     games: what plays a unit (games.Games(), the real game, by default); report: what writes
     the report, report(study, store, out) -> summary with a "failed" list (the noise study's
     `report.write` by default); label: the progress bar's; runner: a backend started before
     (`backends.make(...).start()`), which the run uses and leaves running, so that several
-    studies share one pool (then backend, workers, address and games are the runner's)."""
+    studies share one pool (then backend, workers, address and games are the runner's);
+    lockstep_rows: games a worker plays in lockstep (`backends.LOCKSTEP_ROWS` where None; 1:
+    one at a time; the results depend on it not at all)."""
     out = pathlib.Path(out)
     workers = _check_workers(workers)
     if backend not in BACKENDS:
@@ -82,11 +85,11 @@ def run_study(study, out, workers=None, backend="local", force=False, address=No
     started = time.perf_counter()
     with store.lock(out):
         return _run_locked(study, out, workers, backend, force, address, progress, games,
-                           started, report, label, runner)
+                           started, report, label, runner, lockstep_rows)
 
 
 def _run_locked(study, out, workers, backend, force, address, progress, games, started,
-                write_report, label, runner=None):
+                write_report, label, runner=None, lockstep_rows=None):
     from pursuit_mj.experiments.study import backends, provenance, report
 
     database, note = store.Store.open(out, study, force=force)
@@ -113,7 +116,8 @@ def _run_locked(study, out, workers, backend, force, address, progress, games, s
     with database:
         if units:
             if runner is None:
-                runner = backends.make(backend, workers, address=address, games=games)
+                runner = backends.make(backend, workers, address=address, games=games,
+                                       lockstep_rows=lockstep_rows)
             run_id = database.start_run(runner.name, runner.workers)
             bar = _progress(study.total_games, database.count(), progress, label)
             try:
@@ -143,7 +147,7 @@ def write_exports(out, formats):
 
 
 def main(study_path, out, workers=None, backend="local", force=False, export=None,
-         address=None, progress=True):
+         address=None, progress=True, lockstep_rows=None):
     """The `noise-study` command. Gives the exit status: 0 when every game played, 1 when some
     failed (listed in the report and on stderr). Bad input raises ValueError (config.StudyError)
     or RuntimeError (store.StoreError) with a one-line message, before anything stored is
@@ -153,7 +157,7 @@ def main(study_path, out, workers=None, backend="local", force=False, export=Non
     formats = _check_exports(export)
     study = config.load(study_path)
     result = run_study(study, out, workers=workers, backend=backend, force=force,
-                       address=address, progress=progress)
+                       address=address, progress=progress, lockstep_rows=lockstep_rows)
     for note in result.notes:
         print(f"noise-study: {note}", file=sys.stderr)
     write_exports(out, formats)

@@ -150,10 +150,26 @@ class Games:
         is rounded to the physics step's resolution."""
         from pursuit_mj.game import play
 
+        self.prepare(cell, seed, env)
+        return self.finish(cell, play.run_game(env, pursuer), env)
+
+    def prepare(self, cell, seed, env):
+        """Sets `env` up for the game of this seed (`play`'s first half; lockstep play calls it
+        before the game starts)."""
         env.task.seed(seed)
-        result = play.run_game(env, pursuer)
+
+    def finish(self, cell, result, env):
+        """The game's GameResult as `play` gives it: its duration rounded to the physics
+        step's resolution (`play`'s second half)."""
         decimals = duration_resolution(env.physics.model.opt.timestep)
         return dataclasses.replace(result, duration=round(float(result.duration), decimals))
+
+
+def plays_in_lockstep(games):
+    """Whether `games` may be played in lockstep: it plays as `Games.play` does (prepare, the
+    game, finish), so that a lockstep batch plays the same games. A subclass that overrides
+    `play` is played one game at a time."""
+    return isinstance(games, Games) and type(games).play is Games.play
 
 
 def _error_text(error):
@@ -206,30 +222,92 @@ def play_unit(unit, games=None):
     """Plays the unit's chain; gives (rows, timings, kept): one row per game (dict of store
     columns), one timing per game (cell_id, chain, game, wall_s), and what the unit keeps
     (the module's text)."""
+    chain = _UnitChain(unit, Games() if games is None else games)
+    if chain.started:
+        while chain.next_game(prepare=False):
+            try:
+                result, error = chain.games.play(unit.cell, chain.seed, chain.pursuer,
+                                                 chain.env), None
+            except Exception as failure:  # noqa: BLE001 - one game's failure must not stop it
+                result, error = None, failure
+            chain.finished(result, error, finish=False)
+    return chain.outcome()
+
+
+def play_units(units, games=None, rows=16):
+    """Plays the units' chains, up to `rows` games at a time in lockstep
+    (`pursuit_mj.game.lockstep`) where `games` allows it (`plays_in_lockstep`), one at a time
+    otherwise; gives each unit's (rows, timings, kept) as `play_unit` does, in the units'
+    order, the same to the last bit. Chains of different scenes (a team's beside a lone
+    pursuer's) play in separate batches. A game's wall_s is then the wall time from its start
+    to its end, which it shares with the rows beside it."""
+    from pursuit_mj.game import lockstep
+    from pursuit_mj.world import batch
+
     games = Games() if games is None else games
-    cell = unit.cell
-    rows, timings = [], []
-    kept = {"trajectories": {}, "preferences": None, "concerns": {}}
-    try:
-        env = games.environment(cell)
-        pursuer = games.pursuer(cell, env)
-    except Exception as error:  # noqa: BLE001 - a cell that cannot start fails its games
-        return failed_rows(unit, _error_text(error)), _timings(unit), kept
-    shift = 1 + latency_cycles(cell.noise)
-    for game in range(unit.games):
-        seed = unit.seed(game)
-        row = _row(unit, game, seed)
-        started = time.perf_counter()
+    lockstep.check_rows(rows)
+    if not plays_in_lockstep(games):
+        return [play_unit(unit, games) for unit in units]
+    chains = [_UnitChain(unit, games) for unit in units]
+    by_scene = {}
+    for chain in chains:
+        if chain.started:
+            by_scene.setdefault(batch.layout(chain.env.physics.model.ptr), []).append(chain)
+    for group in by_scene.values():
+        lockstep.play_chains(group, rows=rows)
+    return [chain.outcome() for chain in chains]
+
+
+class _UnitChain:
+    """One unit's chain as `lockstep.play_chains` plays it (and `play_unit` one game at a
+    time): its env and pursuer, `next_game()` and `finished(result, error)`, and its rows."""
+
+    def __init__(self, unit, games):
+        self.unit, self.games = unit, games
+        cell = unit.cell
+        self.rows, self.timings = [], []
+        self.kept = {"trajectories": {}, "preferences": None, "concerns": {}}
+        self.started = False
         try:
-            result = games.play(cell, seed, pursuer, env)
+            self.env = games.environment(cell)
+            self.pursuer = games.pursuer(cell, self.env)
+        except Exception as error:  # noqa: BLE001 - a cell that cannot start fails its games
+            self.failed = failed_rows(unit, _error_text(error))
+            return
+        self.started = True
+        self._shift = 1 + latency_cycles(cell.noise)
+        self.game, self.seed, self._started = -1, None, None
+
+    def next_game(self, prepare=True):
+        """Moves on to the chain's next game (its env set up for it unless `prepare` is
+        False); False when the chain is done."""
+        if self.game + 1 >= self.unit.games:
+            return False
+        self.game += 1
+        self.seed = self.unit.seed(self.game)
+        self._started = time.perf_counter()
+        if prepare:
+            self.games.prepare(self.unit.cell, self.seed, self.env)
+        return True
+
+    def finished(self, result, error, finish=True):
+        """Takes the game's GameResult (`games.finish` applied unless `finish` is False), or
+        None and the error that ended it: its row, timing and what the unit keeps."""
+        unit, game = self.unit, self.game
+        row = _row(unit, game, self.seed)
+        try:
+            if error is not None:
+                raise error
+            if finish:
+                result = self.games.finish(unit.cell, result, self.env)
             trajectory = dict(result.trajectory)
             values, missing = measures.game_measures(trajectory, unit.identification,
-                                                     unit.filter_measures, shift)
+                                                     unit.filter_measures, self._shift)
             if game in unit.keep_games:
-                kept["trajectories"][game] = trajectory_bytes(trajectory)
+                self.kept["trajectories"][game] = trajectory_bytes(trajectory)
             # Only a team game says which pursuer: the 1-v-1's one is P.
             if "pursuer_poses" in trajectory and getattr(result, "pursuer", None):
-                kept["concerns"][game] = str(result.pursuer)
+                self.kept["concerns"][game] = str(result.pursuer)
             duration = float(result.duration)
             if not math.isfinite(duration):
                 raise ValueError(f"game duration is not finite: {duration}")
@@ -237,12 +315,18 @@ def play_unit(unit, games=None):
                 result.pursuer_won)), duration_s=duration,
                 cycles=len(trajectory["time"]) if "time" in trajectory else None,
                 missing_keys=",".join(dict.fromkeys(missing)) or None)
-        except Exception as error:  # noqa: BLE001 - one game's failure must not stop the study
-            row.update(status="failed", error=_error_text(error))
-        rows.append(row)
-        timings.append({"cell_id": cell.cell_id, "chain": unit.chain, "game": game,
-                        "wall_s": time.perf_counter() - started})
-    if unit.keep_preferences:     # "" for a pursuer that learns nothing
-        kept["preferences"] = (pursuer.preferences.to_text() if getattr(pursuer, "learns", False)
-                               else "")
-    return rows, timings, kept
+        except Exception as failure:  # noqa: BLE001 - one game's failure must not stop the study
+            row.update(status="failed", error=_error_text(failure))
+        self.rows.append(row)
+        self.timings.append({"cell_id": unit.cell.cell_id, "chain": unit.chain, "game": game,
+                             "wall_s": time.perf_counter() - self._started})
+
+    def outcome(self):
+        """(rows, timings, kept) of the chain, as `play_unit` gives them."""
+        if not self.started:
+            return self.failed, _timings(self.unit), self.kept
+        if self.unit.keep_preferences:     # "" for a pursuer that learns nothing
+            pursuer = self.pursuer
+            self.kept["preferences"] = (pursuer.preferences.to_text()
+                                        if getattr(pursuer, "learns", False) else "")
+        return self.rows, self.timings, self.kept
