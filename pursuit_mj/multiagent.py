@@ -214,6 +214,11 @@ def winner(outcome):
     return "evader" if outcome in intercept.EVADER_WINS else None
 
 
+# What `_begin_step` gives in place of the built-in pursuers' wheels while `_defer_policy` is
+# set: `vector` then asks the pursuers of all its games together (`lockstep.Cycles`).
+DEFERRED = object()
+
+
 class InterceptParallelEnv(pettingzoo.ParallelEnv):
     """P against E in one intercept task, as a PettingZoo parallel environment (module docstring
     for the spaces, rewards and ends).
@@ -228,6 +233,8 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
     render_mode: None or one of RENDER_MODES, with width, height (pixels) and camera.
     `game` is the dm_control environment underneath (`game.task.outcome`, `game.physics`).
     """
+
+    _defer_policy = False     # `vector`'s, for one `_begin_step` at a time
 
     metadata = {"name": "pursuit_mj_intercept_v0", "render_modes": list(RENDER_MODES),
                 "render_fps": 10, "is_parallelizable": True}
@@ -412,6 +419,8 @@ class InterceptParallelEnv(pettingzoo.ParallelEnv):
             wheels = [self._pursuer_wheels(agent, actions[agent])
                       for agent in self.pursuer_agents]
             wheels = wheels[0] if self.pursuers == 1 else np.stack(wheels)
+        elif self._defer_policy:     # the batch asks every game's built-in pursuer at once
+            return DEFERRED
         else:
             wheels = np.asarray(self.pursuer_policy(self._timestep), dtype=float)
         return wheels

@@ -89,7 +89,12 @@ class LockstepVectorEnv(SyncVectorEnv):
                          autoreset_mode=autoreset_mode)
         self._links = [_Link(env) for env in self.envs]
         self.games = [link.game for link in self._links]
-        self._lockstep = _Lockstep(self.games, nthread)
+        self._lockstep = _Lockstep(self.games, nthread, [link.env.game for link in self._links])
+
+    def close_extras(self, **kwargs):
+        """SyncVectorEnv's, after the built-in pursuers' tracks are set free."""
+        self._lockstep.close()
+        super().close_extras(**kwargs)
 
     def step(self, actions):
         """One control cycle of every env: (observations, rewards, terminations, truncations,
@@ -211,7 +216,7 @@ class ParallelVectorEnv:
                               for agent, space in self.single_action_spaces.items()}
         self.single_state_space = first.state_space
         self.state_space = batch_space(first.state_space, self.num_envs)
-        self._lockstep = _Lockstep([env.game for env in self.envs], nthread)
+        self._lockstep = _Lockstep([env.game for env in self.envs], nthread, self.envs)
         self._last = [None] * self.num_envs      # each game's latest (observations, infos)
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._started = False
@@ -291,6 +296,7 @@ class ParallelVectorEnv:
 
     def close(self):
         """Closes every env; safe to call twice."""
+        self._lockstep.close()
         for env in self.envs:
             env.close()
 
@@ -326,11 +332,14 @@ class ParallelVectorEnv:
 
 class _Lockstep:
     """The dm_control environments `games` stepped together through one `world.batch.Lockstep`
-    of `nthread` threads."""
+    of `nthread` threads; `parallel` the parallel env of each, whose built-in pursuer (the
+    Evade ids') is asked for its command together with the other games' (`lockstep.Cycles`:
+    their filters and plans in shared batch calls, the numbers of each asked alone)."""
 
-    def __init__(self, games, nthread):
-        self.games = list(games)
+    def __init__(self, games, nthread, parallel):
+        self.games, self.parallel = list(games), list(parallel)
         self.stepper = batch.Lockstep([game.physics for game in self.games], nthread=nthread)
+        self.cycles = lockstep.Cycles(len(self.games))
 
     def step(self, indices, begin, end):
         """Steps the games listed by `indices`: `begin(index)` gives a game's action, then the
@@ -338,7 +347,11 @@ class _Lockstep:
         Gives {index: the result, or the exception that stopped any of the three}."""
         out, actions, stepping = {}, [], []
         for index in indices:
-            action = _attempt(begin, index)
+            self.parallel[index]._defer_policy = True
+            try:
+                action = _attempt(begin, index)
+            finally:
+                self.parallel[index]._defer_policy = False
             if isinstance(action, Exception):
                 out[index] = action
                 continue
@@ -347,11 +360,42 @@ class _Lockstep:
             physics = self.games[index].physics
             if self.stepper.physics[index] is not physics:
                 self.stepper.assign(index, physics)
+        actions, stepping = self._policy_wheels(actions, stepping, out)
         stepped = lockstep.step_environments(self.games, actions, self.stepper, stepping)
         for index, timestep in stepped.items():
             out[index] = (timestep if isinstance(timestep, Exception)
                           else _attempt(end, index, timestep))
         return out
+
+
+    def _policy_wheels(self, actions, stepping, out):
+        """The actions with each deferred built-in pursuer's wheels in place (its cycle driven
+        with the others' where it has steps, else called); a pursuer that raised drops its game
+        from `stepping` into `out`."""
+        deferred = [(index, self.parallel[index]) for index, action in zip(stepping, actions)
+                    if action is multiagent.DEFERRED]
+        if not deferred:
+            return actions, stepping
+        asked = self.cycles.commands([(index, env.pursuer_policy, env._timestep)
+                                      for index, env in deferred])
+        for index, env in deferred:
+            if index not in asked:
+                asked[index] = _attempt(env.pursuer_policy, env._timestep)
+        kept_actions, kept = [], []
+        for index, action in zip(stepping, actions):
+            if action is multiagent.DEFERRED:
+                wheels = asked[index]
+                if isinstance(wheels, Exception):
+                    out[index] = wheels
+                    continue
+                action = np.asarray(wheels, dtype=float)
+            kept_actions.append(action)
+            kept.append(index)
+        return kept_actions, kept
+
+    def close(self):
+        """Sets the pursuers' tracks free of the shared batches."""
+        self.cycles.release()
 
 
 class _Link:

@@ -14,7 +14,7 @@ KEYS = {"physics_rtf", "env_step_ratio", "closed_loop_rtf", "closed_loop_fractio
         "cruising_physics_rtf", "env_step_ratio_total", "closed_loop_fraction_total",
         "filter_update_between_us", "team_decision_ms", "default_closed_loop_fraction",
         "lockstep_fraction", "lockstep_speedup", "serial_games_per_s", "lockstep_games_per_s",
-        "vector_env_ratio"}
+        "vector_env_ratio", "vector_env_ratio_evade"}
 
 
 @pytest.fixture(scope="module")

@@ -339,3 +339,25 @@ def test_the_parallel_vector_env_refuses_bad_actions_naming_them():
         games.reset(seed=[1])
     with pytest.raises(ValueError, match=r"unknown agent 'ball'; valid agents: pursuer, evader"):
         games.action_space("ball")
+
+
+def test_the_evade_ids_built_in_pursuers_share_the_batch_filters_and_go_free_at_close():
+    envs = gymnasium.make_vec("pursuit_mj/EvadeDribble-v0", num_envs=3,
+                              vectorization_mode="vector_entry_point")
+    envs.reset(seed=0)
+    envs.action_space.seed(0)
+
+    def tracks():
+        return [env.unwrapped.game.pursuer_policy.observer._evader for env in envs.envs]
+
+    # The env checker's first two steps go alone, so a track joins the shared batch at the
+    # first game that starts inside the batch (a track moves only at a game's start).
+    for _ in range(300):
+        envs.step(envs.action_space.sample())
+        if len({id(track.kernel) for track in tracks()}) == 1:
+            break
+    tracks = tracks()
+    assert {id(track.kernel) for track in tracks} == {id(tracks[0].kernel)}
+    assert tracks[0].kernel.n == 3 and sorted(t.row for t in tracks) == [0, 1, 2]
+    envs.close()
+    assert all(track.kernel is track._own for track in tracks)

@@ -4,7 +4,7 @@ after a warm-up, on one core unless it says otherwise, measured in one run.
 Keys of the JSON object (`--json`): physics_rtf, env_step_ratio, closed_loop_rtf,
 closed_loop_fraction, the lockstep figures (`bench_lockstep`: default_closed_loop_fraction,
 lockstep_fraction, lockstep_speedup, serial_games_per_s, lockstep_games_per_s, lockstep_rows),
-vector_env_ratio (the batched vector env over SyncVectorEnv, N = 64), decision_ms {"1".."4"}, legal_decision_ms {"1", "2", "hold_1",
+vector_env_ratio and vector_env_ratio_evade (the batched vector env over SyncVectorEnv, N = 64), decision_ms {"1".."4"}, legal_decision_ms {"1", "2", "hold_1",
 "hold_2"} (the legal pursuer's, and its held form's), team_decision_ms (the team intercept's
 joint plan, k = 1), filter_update_ms, render_fps, table1_s, study_scaling,
 cruising_physics_rtf, env_step_ratio_total, closed_loop_fraction_total,
@@ -407,7 +407,7 @@ def lockstep(quick=False):
     return bench_lockstep.lockstep(quick=quick)
 
 
-def vector_env_ratio(quick=False):
+def vector_env(quick=False):
     """The batched vector env's env steps per second over SyncVectorEnv's (`bench_lockstep`)."""
     from pursuit_mj.experiments import bench_lockstep
 
@@ -417,7 +417,7 @@ def vector_env_ratio(quick=False):
 MEASUREMENTS = {
     "closed_loop": closed_loop,
     "lockstep": lockstep,
-    "vector_env_ratio": vector_env_ratio,
+    "vector_env": vector_env,
     "cycle_breakdown_us": cycle_breakdown_us,
     "cruising_physics_rtf": cruising_physics_rtf,
     "env_step": env_step_timings,
@@ -435,7 +435,8 @@ FIGURES = {"closed_loop": ("closed_loop_rtf", "physics_rtf", "closed_loop_fracti
                            "closed_loop_fraction_total"),
            "env_step": ("env_step_ratio", "env_step_ratio_total"),
            "lockstep": ("default_closed_loop_fraction", "lockstep_fraction", "lockstep_speedup",
-                        "serial_games_per_s", "lockstep_games_per_s", "lockstep_rows")}
+                        "serial_games_per_s", "lockstep_games_per_s", "lockstep_rows"),
+           "vector_env": ("vector_env_ratio", "vector_env_ratio_evade")}
 
 
 def measurements_for(names):

@@ -13,8 +13,10 @@ Figures (`lockstep()`):
 The bare physics time of a game is its own cycles' mj_step, replayed from each cycle's state
 after the game (`bench._PhysicsReplay`), the same for both ways of playing it.
 
-vector_env_ratio (`vector_env()`): env steps per second of the batched vector env over
-Gymnasium's SyncVectorEnv of the same envs, N = 64, random actions, one thread.
+vector_env_ratio, vector_env_ratio_evade (`vector_env()`): env steps per second of the batched
+vector env over Gymnasium's SyncVectorEnv of the same envs, N = 64, random actions, one thread:
+InterceptDribble-v0 (P learns; E is the task's rule-based evader) and EvadeDribble-v0 (E learns;
+P is the built-in legal self-adaptive pursuer, whose filters and plans the batch shares).
 """
 
 import statistics
@@ -97,19 +99,26 @@ VECTOR_ENVS = 64
 
 
 def vector_env(quick=False):
+    """{"vector_env_ratio": InterceptDribble-v0's, "vector_env_ratio_evade": EvadeDribble-v0's
+    (E the learner, the built-in legal self-adaptive pursuer in each game)}: `vector_env_ratio_of`
+    each."""
+    return {"vector_env_ratio": vector_env_ratio_of("pursuit_mj/InterceptDribble-v0", quick),
+            "vector_env_ratio_evade": vector_env_ratio_of("pursuit_mj/EvadeDribble-v0", quick)}
+
+
+def vector_env_ratio_of(env_id, quick=False):
     """Env steps per second of the batched vector env (`gymnasium.make_vec(...,
     vectorization_mode="vector_entry_point")`, one thread) over Gymnasium's `SyncVectorEnv` of
-    the same envs, InterceptDribble-v0 with num_envs = 64 (4 when quick) and seeded random
-    actions: the median over rounds, the two taking turns, each round the same actions."""
+    the same envs, `env_id` with num_envs = 64 (4 when quick) and seeded random actions: the
+    median over rounds, the two taking turns, each round the same actions."""
     import gymnasium
 
     import pursuit_mj.gym  # noqa: F401 - registers the ids
 
-    num_envs, steps, rounds = (4, 10, 1) if quick else (VECTOR_ENVS, 100, 3)
+    num_envs, steps, rounds = (4, 10, 1) if quick else (VECTOR_ENVS, 60, 3)
     made = {}
     for mode in ("sync", "vector_entry_point"):
-        envs = gymnasium.make_vec("pursuit_mj/InterceptDribble-v0", num_envs,
-                                  vectorization_mode=mode)
+        envs = gymnasium.make_vec(env_id, num_envs, vectorization_mode=mode)
         envs.reset(seed=0)
         envs.action_space.seed(0)
         for _ in range(5):              # past the env checker's first steps

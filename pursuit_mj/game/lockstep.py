@@ -21,7 +21,8 @@ planners' as one vectorised plan. Each gives the numbers of the call made alone,
 stay the games played alone. Another pursuer is called as `run_game` calls it.
 
 `step_environments` is dm_control's `Environment.step` for many environments at once, with
-the physics step shared; it serves `play_chains` and the batched vector env alike.
+the physics step shared, and `Cycles` drives many pursuers' cycles together; they serve
+`play_chains` and the batched vector envs alike.
 """
 
 import numbers
@@ -91,7 +92,7 @@ def _after_step(env):
     return dm_env.TimeStep(dm_env.StepType.MID, reward, 1.0, observation)
 
 
-class _Cycles:
+class Cycles:
     """The rows' pursuers' cycles run together (the module's text): each pursuer with
     `steps(timestep)` (a generator of calls, `pursuers.steps`) is driven to its wheel command,
     the calls of every row asked for at once going together, by their kind's
@@ -190,7 +191,7 @@ def play_chains(chains, rows=32, nthread=1):
         return
     stepper = batch.Lockstep([slots[slot][0].env.physics for slot in live], nthread=nthread)
     slots = [slots[slot] for slot in live]
-    cycles = _Cycles(len(slots))
+    cycles = Cycles(len(slots))
     try:
         _play_rows(slots, start, stepper, cycles)
     finally:
