@@ -699,6 +699,10 @@ class BatchTrack:
         """True while this game is filtered by the single-track filter (a late view)."""
         return self._late
 
+    def batch_of(self, n):
+        """A new batch filter of n tracks of this track's config (to `bind` tracks to)."""
+        return make_batch(self.name, n, **self._kwargs)
+
     def bind(self, kernel, row):
         """From the next reset on, the track is row `row` of `kernel`, a batch of the same
         config (ValueError otherwise)."""

@@ -146,5 +146,6 @@ def test_a_pursuer_that_defines_only_its_call_plays_in_lockstep_as_alone():
     together = chains()
     lockstep.play_chains(together, rows=1)
     _assert_same_games(alone, together)
-    with pytest.raises(NotImplementedError, match="defines neither steps"):
-        observer.ObservingPursuer()(None)
+    with pytest.raises(AttributeError, match="'ObservingPursuer' object has no attribute "
+                                             "'steps'"):
+        observer.ObservingPursuer()(None)      # a policy defines steps, or __call__

@@ -112,8 +112,7 @@ class Cycles:
             make_steps = getattr(pursuer, "steps", None)
             if not callable(make_steps):
                 continue
-            steps = make_steps(timestep)
-            self._advance(out, pending, row, steps, lambda s=steps: next(s))
+            self._advance(out, pending, row, make_steps(timestep), None)
         while pending:
             kinds = {}
             for entry in pending:
@@ -134,19 +133,17 @@ class Cycles:
                     self._kinds.add(kind)
                     results = together(calls, rows, self.shared)
                 for (row, steps, _), result in zip(entries_of_kind, results):
-                    if isinstance(result, Exception):     # the call raised it
-                        self._advance(out, following, row, steps,
-                                      lambda s=steps, e=result: s.throw(e))
-                    else:
-                        self._advance(out, following, row, steps,
-                                      lambda s=steps, r=result: s.send(r))
+                    self._advance(out, following, row, steps, result)
             pending = following
         return out
 
     @staticmethod
-    def _advance(out, pending, row, steps, move):
+    def _advance(out, pending, row, steps, result):
+        """Sends `result` into `steps` (None: their start; an exception: raised inside them,
+        where the call was asked for); their next call goes to `pending`, their end to `out`."""
         try:
-            pending.append((row, steps, move()))
+            request = steps.throw(result) if isinstance(result, Exception) else steps.send(result)
+            pending.append((row, steps, request))
         except StopIteration as stop:
             out[row] = stop.value
         except Exception as error:  # noqa: BLE001 - one game's failure stops only that game

@@ -264,19 +264,12 @@ class ObservingPursuer:
         self.last_decision = None
 
     def __call__(self, timestep):
-        """P's wheel angular velocities (2,) rad/s for this TimeStep: its `steps`, each call
-        made as it is asked for."""
-        if type(self).steps is ObservingPursuer.steps:
-            raise NotImplementedError(f"{type(self).__name__} defines neither steps(timestep) "
-                                      f"nor __call__(timestep)")
+        """P's wheel angular velocities (2,) rad/s for this TimeStep: the policy's
+        `steps(timestep)` (this cycle's work as a generator of the calls it needs,
+        `pursuers.steps`), each call made as it is asked for. A policy defines `steps`, or
+        `__call__` in its place (then lockstep calls it as `run_game` does, sharing none of
+        its calls)."""
         return run_steps(self.steps(timestep))
-
-    def steps(self, timestep):
-        """This cycle's work as a generator of the calls it needs (`pursuers.steps`), giving
-        the wheel command: what a policy defines. A policy that defines only `__call__` is
-        called as it is here, its calls made alone (lockstep shares none of them)."""
-        return self(timestep)
-        yield       # a generator
 
     def observe(self, timestep):
         """The View of this TimeStep, and P's pose (3,); raises KeyError naming a missing key."""

@@ -133,18 +133,11 @@ class PlannerBase:
     def _zone_changed(self):
         """Drops what was worked out for the zone planned on so far (subclasses)."""
 
-    # The calls of `plan_together` (subclasses that work some out together override both).
+    # The calls of `plan_together`: a subclass that works some out together sets _Call (its
+    # plan's arguments bound, `call_type`) and defines `_together_key(call)` (everything about
+    # the planner that plan reads in the call, or None: planned alone) and
+    # `_plans_together(members)` (the Plans of [(planner, _Call)] of one key, in order).
     _Call = None
-
-    def _together_key(self, call):
-        """The key of the calls whose plans `_plans_together` works out with this one's
-        (`call`: a `_Call`), everything about the planner that plan reads in it; None: the
-        call is planned alone."""
-        return None
-
-    def _plans_together(self, members):
-        """The Plans of members [(planner, _Call)] of one `_together_key`, in order."""
-        raise NotImplementedError
 
     def _check_probabilities(self, probabilities, rows=None):
         """E's preference (rows, virtual actions) as an array of the planner's dtype; rows None:

@@ -12,12 +12,12 @@ gives each game the numbers its own calls would give.
 """
 
 import math
-import sys
 import typing
 
 import numpy as np
 
 from estimation import batch_filters
+from pursuit_mj.pursuers import planner as planner_mod
 
 
 def run_steps(steps):
@@ -108,8 +108,7 @@ def _bind(track, row, shared):
     kernels = shared.setdefault("track_kernels", {})
     kernel = kernels.get(track.config)
     if kernel is None:
-        kernel = kernels[track.config] = batch_filters.make_batch(
-            track.name, shared["rows"], **track._kwargs)
+        kernel = kernels[track.config] = track.batch_of(shared["rows"])
     if track.kernel is not kernel or track.row != row:
         track.bind(kernel, row)
     shared.setdefault("bound_tracks", set()).add(track)
@@ -130,28 +129,22 @@ class PlanCall(typing.NamedTuple):
     @staticmethod
     def run_together(requests, rows, shared):
         """The Plans of `requests`, as `run` gives each (a call that raises gives its
-        exception): the plans of planners whose module offers `plan_together(calls)` (the
-        legal form's, `legal.plan_together`) in one call of it, the rest one by one."""
+        exception): the `plan` calls through `planner.plan_together`, which works out those
+        of alike planners together (the legal form's and the paper's at k = 1), the rest one
+        by one."""
         del rows, shared
         results = [None] * len(requests)
-        batched, alone = {}, []
-        for i, call in enumerate(requests):
-            module = sys.modules.get(type(call.planner).__module__)
-            together = getattr(module, "plan_together", None)
-            if call.method == "plan" and together is not None and len(call.args) == 2:
-                batched.setdefault(together, []).append(i)
-            else:
-                alone.append(i)
-        _run_each(requests, results, alone)
-        for together, members in batched.items():
-            calls = [(requests[i].planner, {"pursuer_pose": requests[i].args[0],
-                                            "evader_pose": requests[i].args[1],
-                                            **requests[i].kwargs}) for i in members]
-            try:
-                plans = together(calls)
-            except Exception:  # noqa: BLE001 - each plan alone, raising where it raises
-                _run_each(requests, results, members)
-                continue
-            for i, plan in zip(members, plans):
-                results[i] = plan
+        together = [i for i, call in enumerate(requests) if call.method == "plan"]
+        _run_each(requests, results, [i for i, call in enumerate(requests)
+                                      if call.method != "plan"])
+        calls = [(requests[i].planner, {"pursuer_pose": requests[i].args[0],
+                                        "evader_pose": requests[i].args[1],
+                                        **requests[i].kwargs}) for i in together]
+        try:
+            plans = planner_mod.plan_together(calls)
+        except Exception:  # noqa: BLE001 - each plan alone, raising where it raises
+            _run_each(requests, results, together)
+            return results
+        for i, plan in zip(together, plans):
+            results[i] = plan
         return results
